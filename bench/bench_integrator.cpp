@@ -1,0 +1,91 @@
+// Benchmark of the integrator's hot loop: Heun steps per second and ns per particle-step at
+// N = 1024, dt = 0.02, gdot = 1e-4, after the start-up relaxation and a warm-up, for the fast
+// kernel and for the reference kernel on the same state (the speed-up is reported in the same run).
+//
+//   sphero-bench [--steps S] [--warmup W] [--N N] [--case alpha:phi ...]
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "sphero/build_info.hpp"
+#include "sphero/core/provenance.hpp"
+#include "sphero/dynamics/heun_integrator.hpp"
+#include "sphero/dynamics/initial_state.hpp"
+
+using namespace sphero;
+
+namespace {
+
+struct Case {
+  double alpha, phi;
+};
+
+double time_steps(HeunIntegrator& integ, long long steps) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long long s = 0; s < steps; ++s) integ.step();
+  const auto t1 = std::chrono::steady_clock::now();
+  return std::chrono::duration<double>(t1 - t0).count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  long long steps = 20000, warmup = 5000;
+  std::size_t N = 1024;
+  std::vector<Case> cases;
+  for (int a = 1; a < argc; ++a) {
+    const std::string k = argv[a];
+    if (k == "--steps" && a + 1 < argc) steps = std::atoll(argv[++a]);
+    else if (k == "--warmup" && a + 1 < argc) warmup = std::atoll(argv[++a]);
+    else if (k == "--N" && a + 1 < argc) N = std::size_t(std::atoll(argv[++a]));
+    else if (k == "--case" && a + 1 < argc) {
+      Case c{};
+      if (std::sscanf(argv[++a], "%lf:%lf", &c.alpha, &c.phi) != 2) {
+        std::fprintf(stderr, "sphero-bench: --case wants alpha:phi, got '%s'\n", argv[a]);
+        return 2;
+      }
+      cases.push_back(c);
+    } else {
+      std::fprintf(stderr, "usage: sphero-bench [--steps S] [--warmup W] [--N N] [--case a:phi]\n");
+      return 2;
+    }
+  }
+  if (cases.empty()) cases = {{0.0, 0.84}, {0.01, 0.845}, {1.0, 0.88}, {4.0, 0.905}};
+
+  std::printf("# sphero-bench %s (%s), %s\n", SPHERO_GIT_VERSION, provenance_isa().c_str(),
+              SPHERO_BUILD_FLAGS);
+  std::printf("# N = %zu, dt = 0.02, gdot = 1e-4, %lld timed steps after %lld warm-up steps\n", N,
+              steps, warmup);
+  std::printf("%6s %6s %9s %12s %12s %12s %9s %9s\n", "alpha", "phi", "pairs/N", "steps/s",
+              "ns/(N step)", "ref ns/(N s)", "speed-up", "rebuilds");
+  for (const Case& c : cases) {
+    PlacementParams pp;
+    pp.N = N;
+    pp.alpha = c.alpha;
+    pp.phi = c.phi;
+    pp.seed = 7;
+    Configuration cfg = random_placement(pp);
+    startup_relaxation(cfg, RelaxParams{});
+    IntegratorParams ip;
+    ip.gdot = 1e-4;
+    HeunIntegrator fast(ip, cfg);
+    for (long long s = 0; s < warmup; ++s) fast.step();
+    IntegratorParams rp = ip;
+    rp.kernel = KernelKind::Reference;
+    HeunIntegrator ref(rp, fast.state());
+    const long long b0 = fast.list_builds();
+    const double tf = time_steps(fast, steps);
+    const long long rebuilds = fast.list_builds() - b0;
+    const double tr = time_steps(ref, steps / 4);
+    const double ns_fast = tf / double(steps) / double(N) * 1e9;
+    const double ns_ref = tr / double(steps / 4) / double(N) * 1e9;
+    std::printf("%6.3g %6.3f %9.2f %12.0f %12.1f %12.1f %9.2f %9lld\n", c.alpha, c.phi,
+                double(fast.neighbor_list().size()) / double(N), double(steps) / tf, ns_fast,
+                ns_ref, ns_ref / ns_fast, rebuilds);
+    std::fflush(stdout);
+  }
+  return 0;
+}

@@ -1,0 +1,12 @@
+#pragma once
+// Named arrays of doubles: how measurements hand their state to checkpoints and result files
+// without knowing either format. Ordered by name, so every writer sees the same order.
+#include <map>
+#include <string>
+#include <vector>
+
+namespace sphero {
+
+using ArrayMap = std::map<std::string, std::vector<double>>;
+
+}  // namespace sphero

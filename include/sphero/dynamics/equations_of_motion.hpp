@@ -1,0 +1,35 @@
+#pragma once
+// Overdamped equations of motion (forces and torques balance):
+//   dr_i/dt     = gdot y_i xhat + F_i / Area_i
+//   dtheta_i/dt = -gdot f(theta_i) + tau_i / (I_i Area_i),  f(theta) = (1 - e_i cos 2theta)/2,
+// with e_i = dI_i / I_i; cos 2theta = ux^2 - uy^2 from the spine's unit vector.
+#include <vector>
+
+#include "sphero/forces/force_field.hpp"
+#include "sphero/geometry/configuration.hpp"
+
+namespace sphero {
+
+struct Mobility {
+  std::vector<double> inv_area;          // 1 / Area_i
+  std::vector<double> inv_inertia_area;  // 1 / (I_i Area_i)
+  std::vector<double> anisotropy;        // e_i = dI_i / I_i
+  std::vector<double> kappa;             // Area_i I_i / 2 (prefactor of Sigma_dis)
+
+  static Mobility of(const Configuration& c);
+};
+
+// Spin of an isolated particle in the host flow: -gdot (1 - e cos 2theta) / 2.
+inline double host_spin(double gdot, double e, double ux, double uy) {
+  return -0.5 * gdot * (1.0 - e * (ux * ux - uy * uy));
+}
+
+struct Rates {
+  std::vector<double> vx, vy, w;  // dr/dt and dtheta/dt
+  void resize(std::size_t n) { vx.resize(n), vy.resize(n), w.resize(n); }
+};
+
+void compute_rates(const Configuration& c, const ForceResult& f, const Mobility& m, double gdot,
+                   Rates& out);
+
+}  // namespace sphero

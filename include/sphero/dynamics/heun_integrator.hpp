@@ -1,0 +1,106 @@
+#pragma once
+// Two-stage Heun integration of the overdamped equations of motion under Lees-Edwards shear:
+//   k1 at (x, gamma); predictor x* = x + dt k1 (not wrapped: wrapping would jump its affine
+//   velocity by gdot L); k2 at (x*, gamma + gdot dt); x_new = x + dt (k1 + k2)/2; then wrap.
+// Spines rotate by the step's angle; their unit vectors are renormalised each step.
+// The neighbour list is checked before each of the two force evaluations.
+#include <cmath>
+#include <functional>
+#include <vector>
+
+#include "sphero/dynamics/equations_of_motion.hpp"
+#include "sphero/forces/force_field.hpp"
+#include "sphero/geometry/configuration.hpp"
+#include "sphero/geometry/neighbor_list.hpp"
+
+namespace sphero {
+
+struct IntegratorParams {
+  double gdot = 1e-4;  // strain rate
+  double dt = 0.02;    // time step
+  double skin = 0.3;   // neighbour-list skin (length units)
+  KernelKind kernel = KernelKind::Fast;
+};
+
+// Everything that exact continuation needs (besides the parameters).
+struct DynamicState {
+  Configuration config;
+  double strain = 0;   // total strain, kept apart from the wrapped box.gamma
+  long long step = 0;
+  std::vector<double> dnx, dny;        // non-affine displacement since the last list build
+  NeighborList::Reference list_ref;    // what the current list was built from
+};
+
+// Sees the configuration a step starts from, with the forces and rates that step uses.
+class StepObserver {
+ public:
+  virtual ~StepObserver() = default;
+  virtual void observe(const Configuration& c, const NeighborList& nl, const ForceResult& f,
+                       const Rates& r, double strain, long long step) = 0;
+};
+
+class HeunIntegrator {
+ public:
+  // Starts from a configuration (builds the neighbour list).
+  HeunIntegrator(const IntegratorParams& p, const Configuration& initial, double strain = 0,
+                 long long step = 0);
+  // Continues exactly from a saved state.
+  HeunIntegrator(const IntegratorParams& p, const DynamicState& saved);
+
+  // One step. With an observer, the first-stage forces carry the extras (energy, virial) and
+  // the observer sees them before the step moves anything.
+  void step(StepObserver* obs = nullptr);
+
+  DynamicState state() const;
+  const Configuration& configuration() const { return cfg_; }
+  const NeighborList& neighbor_list() const { return nl_; }
+  const Mobility& mobility() const { return mob_; }
+  const IntegratorParams& params() const { return p_; }
+  double strain() const { return strain_; }
+  long long steps() const { return step_; }
+  long long list_builds() const { return nl_.builds(); }
+
+  // Test hook: called before each force evaluation with the stage's configuration (1 or 2).
+  using StageHook = std::function<void(const Configuration&, const NeighborList&, int stage)>;
+  void set_stage_hook(StageHook h) { hook_ = std::move(h); }
+
+ private:
+  void init_workspace();
+  bool ensure_list(const Configuration& c, const std::vector<double>& dnx,
+                   const std::vector<double>& dny, double strain, int stage);
+  void check_forces(const ForceResult& f, int stage) const;
+
+  IntegratorParams p_;
+  Configuration cfg_, pred_;
+  Mobility mob_;
+  NeighborList nl_;
+  double strain_ = 0;
+  long long step_ = 0;
+  std::vector<double> dnx_, dny_, pdnx_, pdny_;
+  ForceResult f1_, f2_;
+  Rates k1_, k2_;
+  StageHook hook_;
+};
+
+// Rotates (ux, uy) by angle a: a Taylor polynomial for |a| < 0.05 (no libm call in the common
+// case; the first omitted terms are below 1e-22), then one Newton step towards |u| = 1, which keeps
+// rounding from accumulating over 10^8 steps.
+inline void rotate_unit(double& ux, double& uy, double a) {
+  double s, c;
+  if (std::abs(a) < 0.05) {
+    const double a2 = a * a;
+    constexpr double k6 = 1.0 / 6, k20 = 1.0 / 20, k42 = 1.0 / 42, k72 = 1.0 / 72;
+    constexpr double k2 = 0.5, k12 = 1.0 / 12, k30 = 1.0 / 30, k56 = 1.0 / 56, k90 = 1.0 / 90;
+    s = a * (1 - a2 * k6 * (1 - a2 * k20 * (1 - a2 * k42 * (1 - a2 * k72))));
+    c = 1 - a2 * k2 * (1 - a2 * k12 * (1 - a2 * k30 * (1 - a2 * k56 * (1 - a2 * k90))));
+  } else {
+    s = std::sin(a);
+    c = std::cos(a);
+  }
+  const double x = c * ux - s * uy, y = s * ux + c * uy;
+  const double fix = 0.5 * (3.0 - (x * x + y * y));
+  ux = x * fix;
+  uy = y * fix;
+}
+
+}  // namespace sphero

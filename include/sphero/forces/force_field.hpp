@@ -1,0 +1,44 @@
+#pragma once
+// Elastic forces, torques, energy and virial of a configuration over a neighbour list.
+// Two kernels compute the same physics: the reference kernel calls the contact law pair by pair
+// (tests compare everything against it); the fast kernel gathers pairs in blocks and evaluates
+// the whole pair law branch-free under a contact mask so the compiler vectorises it. Runs use the
+// fast kernel only, so a run's bits do not depend on anything but its parameters.
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "sphero/geometry/configuration.hpp"
+#include "sphero/geometry/neighbor_list.hpp"
+
+namespace sphero {
+
+enum class KernelKind { Reference, Fast };
+
+struct ForceResult {
+  std::vector<double> fx, fy, tau;  // elastic force and torque on each particle
+  // Filled only when extras are requested:
+  double energy = 0;                       // total elastic energy sum (1/2)(1 - r/d)^2
+  double wxx = 0, wxy = 0, wyx = 0, wyy = 0;  // W = sum_pairs (r_i - r_j) (x) F_ij; p_el = W / L^2
+  long long contacts = 0;                  // touching pairs
+  long long deep_contacts = 0;             // pairs with r < 0.05 d (the barrier is finite)
+  double min_r_over_d = std::numeric_limits<double>::infinity();
+  std::vector<double> min_gap;  // per particle: smallest spine distance r of its contacts (inf: none)
+  // A crossing of spines: the first offending pair (i < j), or -1.
+  std::int32_t crossed_i = -1, crossed_j = -1;
+
+  void resize(std::size_t n) { fx.assign(n, 0.0), fy.assign(n, 0.0), tau.assign(n, 0.0); }
+  bool crossed() const { return crossed_i >= 0; }
+};
+
+enum class Extras { No, Yes };  // energy, virial, contact counts
+
+void compute_forces(const Configuration& c, const NeighborList& nl, KernelKind kernel,
+                    Extras extras, ForceResult& out);
+
+// The same over explicit pair arrays (brute-force lists in tests).
+void compute_forces(const Configuration& c, const std::vector<std::int32_t>& first,
+                    const std::vector<std::int32_t>& second, KernelKind kernel, Extras extras,
+                    ForceResult& out);
+
+}  // namespace sphero

@@ -1,0 +1,69 @@
+#pragma once
+// Verlet list of pairs whose spines are within d_ij + skin, built through a cell list that is
+// correct under Lees-Edwards shear at any strain (the row across the boundary is searched around
+// x - gamma L). The pair's image is not stored: forces take the nearest image at every stage.
+//
+// Rebuild criterion. Between builds each particle moves by its non-affine displacement delta_i
+// (the part of the motion that is not the host flow) and turns its spine; the spine-spine distance
+// of a pair then changes by at most
+//   (m_i + m_j)(1 + |dgamma|) + |dgamma| r_c,   m_i = |delta_i| + A_i |u_i - u_i(build)|,
+// where dgamma is the strain since the build and r_c = 2 (A + R)_max + skin bounds |dy| of any pair
+// that can touch (the host flow shears a pair by dgamma times its dy). The list stays valid while
+// that bound is below the skin; the mean flow alone never triggers a rebuild.
+#include <cstdint>
+#include <vector>
+
+#include "sphero/geometry/configuration.hpp"
+
+namespace sphero {
+
+class NeighborList {
+ public:
+  // What the list was built from: enough to rebuild the identical list after a restart.
+  struct Reference {
+    std::vector<double> x, y, ux, uy;
+    double L = 0, gamma = 0;
+    double strain = 0;         // total strain at the build
+    long long builds = 0;      // number of builds so far (provenance, rebuild statistics)
+  };
+
+  explicit NeighborList(double skin = 0.3) : skin_(skin) {}
+
+  double skin() const { return skin_; }
+  // Builds from configuration c at total strain `strain`.
+  void build(const Configuration& c, double strain);
+  // Rebuilds the exact list from a saved reference (R, A taken from c).
+  void restore(const Configuration& c, const Reference& ref);
+  // True when the bound above reaches the skin. dnx, dny: non-affine displacement since build.
+  bool needs_rebuild(const Configuration& c, const std::vector<double>& dnx,
+                     const std::vector<double>& dny, double strain) const;
+
+  std::size_t size() const { return first_.size(); }
+  const std::vector<std::int32_t>& first() const { return first_; }
+  const std::vector<std::int32_t>& second() const { return second_; }
+  const Reference& reference() const { return ref_; }
+  long long builds() const { return ref_.builds; }
+  double interaction_range() const { return rc_; }
+
+  // Smallest L the nearest-image rule allows: twice the longest centre-centre interaction range.
+  static double min_box_length(double max_reach, double skin) {
+    return 2.0 * (2.0 * max_reach + skin);
+  }
+
+ private:
+  void build_pairs(const Configuration& c);
+
+  double skin_;
+  double rc_ = 0;  // centre-centre range: 2 (A + R)_max + skin
+  Reference ref_;
+  std::vector<std::int32_t> first_, second_;
+  // Cell-list workspace, kept to avoid reallocation.
+  std::vector<std::int32_t> cell_head_, cell_next_;
+  std::vector<double> wx_, wy_;
+};
+
+// All pairs with spine distance < d_ij + skin by brute force (tests and tiny systems).
+void brute_force_pairs(const Configuration& c, double skin, std::vector<std::int32_t>& first,
+                       std::vector<std::int32_t>& second);
+
+}  // namespace sphero

@@ -1,0 +1,45 @@
+#pragma once
+// The result of one task as a self-describing HDF5 file:
+//   /                  attributes: format, format_version, code_version, version, compiler,
+//                      build_type, build_flags, isa, units
+//   /parameters        one attribute per task option (alpha, phi, gdot, seed, N, ...)
+//   /run               attributes: steps, strain, samples, list_builds, relax_steps,
+//                      relax_min_r_over_d, relax_reached, wall_seconds, series_every, status
+//   /series/<column>   sampled time series (every series_every-th sample; statistics use all)
+//   /averages          table: name (strings), value, error, converged (0/1), samples, block_size
+//   /measurements/<k>  accumulated arrays of the measurements (histograms, bin edges, ...)
+// Written to <path>.tmp, flushed, fsynced and renamed into place: a crash leaves either the old
+// file or the new one, never a torn one.
+#include <string>
+
+#include "sphero/core/array_map.hpp"
+#include "sphero/core/provenance.hpp"
+#include "sphero/dynamics/initial_state.hpp"
+#include "sphero/measure/sampler.hpp"
+#include "sphero/run/summary.hpp"
+#include "sphero/run/task_params.hpp"
+
+namespace sphero {
+
+struct RunInfo {
+  long long steps = 0;
+  double strain = 0;
+  long long list_builds = 0;
+  RelaxReport relax;
+  double wall_seconds = 0;
+  long long series_every = 1;
+  std::string status = "finished";
+};
+
+void write_task_result(const std::string& path, const TaskParams& params, const Provenance& prov,
+                       const RunInfo& info, const SampleSeries& series, const Summary& summary,
+                       const ArrayMap& measurements);
+
+// Reading back (tests, tools): all datasets of a group as arrays of doubles, and the numeric
+// attributes of a group.
+ArrayMap read_result_group(const std::string& path, const std::string& group);
+ArrayMap read_result_attributes(const std::string& path, const std::string& group);
+std::string read_result_string_attribute(const std::string& path, const std::string& group,
+                                         const std::string& name);
+
+}  // namespace sphero

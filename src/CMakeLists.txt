@@ -1,0 +1,27 @@
+# Layers, each a library; the arrows point one way:
+#   sphero_physics (core, geometry, forces, dynamics, measure, stats, run): no MPI, HDF5 or PETSc
+#   sphero_io      (checkpoint, text configurations, HDF5 results)  -> physics
+#   sphero_app     (PETSc options, the task program's logic)         -> io, physics
+file(GLOB SPHERO_PHYSICS_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/geometry/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/forces/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/dynamics/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/measure/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/stats/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/run/*.cpp)
+add_library(sphero_physics STATIC ${SPHERO_PHYSICS_SOURCES})
+target_include_directories(sphero_physics PUBLIC
+  ${PROJECT_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(sphero_physics PUBLIC sphero_flags Eigen3::Eigen)
+
+file(GLOB SPHERO_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
+add_library(sphero_io STATIC ${SPHERO_IO_SOURCES})
+target_link_libraries(sphero_io PUBLIC sphero_physics sphero_hdf5)
+
+file(GLOB SPHERO_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
+add_library(sphero_app STATIC ${SPHERO_APP_SOURCES})
+target_link_libraries(sphero_app PUBLIC sphero_io PkgConfig::PETSC MPI::MPI_CXX)
+
+add_executable(sphero-run programs/sphero_run.cpp)
+target_link_libraries(sphero-run PRIVATE sphero_app)

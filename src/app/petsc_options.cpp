@@ -1,0 +1,52 @@
+#include "sphero/app/petsc_options.hpp"
+
+#include <sstream>
+
+#include "sphero/core/error.hpp"
+
+namespace sphero {
+
+void petsc_check(PetscErrorCode code, const char* where) {
+  if (code == 0) return;
+  const char* text = nullptr;
+  PetscErrorMessage(code, &text, nullptr);
+  std::ostringstream m;
+  m << where << ": PETSc error " << int(code) << (text ? std::string(": ") + text : "");
+  throw Error(m.str());
+}
+
+void refuse_unused_options() {
+  PetscInt n = 0;
+  char** names = nullptr;
+  char** values = nullptr;
+  petsc_check(PetscOptionsLeftGet(nullptr, &n, &names, &values), "options");
+  std::ostringstream m;
+  int unknown = 0;
+  for (PetscInt k = 0; k < n; ++k) {
+    const std::string name = names[k];
+    // PETSc's own run-time options are not ours to refuse.
+    if (name == "no_signal_handler" || name == "options_left" || name == "help" ||
+        name.rfind("malloc", 0) == 0 || name.rfind("log", 0) == 0)
+      continue;
+    m << (unknown++ ? ", " : "") << "-" << name << (values[k] ? std::string(" ") + values[k] : "");
+  }
+  petsc_check(PetscOptionsLeftRestore(nullptr, &n, &names, &values), "options");
+  if (unknown)
+    throw Error("options: unknown option" + std::string(unknown > 1 ? "s " : " ") + m.str() +
+                " (see -help for the list)");
+}
+
+bool help_requested() {
+  PetscBool h = PETSC_FALSE;
+  petsc_check(PetscOptionsHasHelp(nullptr, &h), "options");
+  return h == PETSC_TRUE;
+}
+
+PetscSession::PetscSession(int* argc, char*** argv, const char* help) {
+  petsc_check(PetscOptionsSetValue(nullptr, "-no_signal_handler", nullptr), "PETSc start-up");
+  petsc_check(PetscInitialize(argc, argv, nullptr, help), "PETSc start-up");
+}
+
+PetscSession::~PetscSession() { PetscFinalize(); }
+
+}  // namespace sphero

@@ -1,0 +1,123 @@
+#include "sphero/dynamics/heun_integrator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "sphero/core/error.hpp"
+
+namespace sphero {
+
+HeunIntegrator::HeunIntegrator(const IntegratorParams& p, const Configuration& initial,
+                               double strain, long long step)
+    : p_(p), cfg_(initial), nl_(p.skin), strain_(strain), step_(step) {
+  init_workspace();
+  nl_.build(cfg_, strain_);
+}
+
+HeunIntegrator::HeunIntegrator(const IntegratorParams& p, const DynamicState& s)
+    : p_(p), cfg_(s.config), nl_(p.skin), strain_(s.strain), step_(s.step) {
+  init_workspace();
+  dnx_ = s.dnx;
+  dny_ = s.dny;
+  nl_.restore(cfg_, s.list_ref);
+}
+
+void HeunIntegrator::init_workspace() {
+  const std::size_t n = cfg_.size();
+  mob_ = Mobility::of(cfg_);
+  pred_ = cfg_;
+  dnx_.assign(n, 0.0), dny_.assign(n, 0.0), pdnx_.assign(n, 0.0), pdny_.assign(n, 0.0);
+  f1_.resize(n), f2_.resize(n), k1_.resize(n), k2_.resize(n);
+}
+
+DynamicState HeunIntegrator::state() const {
+  return {cfg_, strain_, step_, dnx_, dny_, nl_.reference()};
+}
+
+bool HeunIntegrator::ensure_list(const Configuration& c, const std::vector<double>& dnx,
+                                 const std::vector<double>& dny, double strain, int stage) {
+  // NaN anywhere makes the bound NaN and lands here too, where it is named.
+  if (!nl_.needs_rebuild(c, dnx, dny, strain)) return false;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if (!std::isfinite(c.x[i]) || !std::isfinite(c.y[i]) || !std::isfinite(c.ux[i]) ||
+        !std::isfinite(c.uy[i]) || !std::isfinite(dnx[i]) || !std::isfinite(dny[i])) {
+      std::ostringstream m;
+      m.precision(17);
+      m << "integrator: non-finite state of particle " << i << " (x=" << c.x[i] << ", y=" << c.y[i]
+        << ", ux=" << c.ux[i] << ", uy=" << c.uy[i] << ") at step " << step_ << " (stage "
+        << stage << "), strain " << strain_;
+      throw RunError(m.str(), step_, strain_);
+    }
+  }
+  nl_.build(c, strain);
+  return true;
+}
+
+void HeunIntegrator::check_forces(const ForceResult& f, int stage) const {
+  if (!f.crossed()) return;
+  std::ostringstream m;
+  m.precision(17);
+  m << "integrator: spines of particles " << f.crossed_i << " and " << f.crossed_j
+    << " cross at step " << step_ << " (stage " << stage << "), strain " << strain_
+    << "; the contact barrier is finite and the step pushed one rod through the other";
+  throw RunError(m.str(), step_, strain_);
+}
+
+void HeunIntegrator::step(StepObserver* obs) {
+  const std::size_t n = cfg_.size();
+  const double dt = p_.dt, gdot = p_.gdot;
+
+  if (ensure_list(cfg_, dnx_, dny_, strain_, 1)) {
+    std::fill(dnx_.begin(), dnx_.end(), 0.0);
+    std::fill(dny_.begin(), dny_.end(), 0.0);
+  }
+  if (hook_) hook_(cfg_, nl_, 1);
+  compute_forces(cfg_, nl_, p_.kernel, obs ? Extras::Yes : Extras::No, f1_);
+  check_forces(f1_, 1);
+  compute_rates(cfg_, f1_, mob_, gdot, k1_);
+  if (obs) obs->observe(cfg_, nl_, f1_, k1_, strain_, step_);
+
+  // Predictor.
+  pred_.box = cfg_.box;
+  pred_.box.advance_strain(gdot * dt);
+  for (std::size_t i = 0; i < n; ++i) {
+    pred_.x[i] = cfg_.x[i] + dt * k1_.vx[i];
+    pred_.y[i] = cfg_.y[i] + dt * k1_.vy[i];
+    pred_.ux[i] = cfg_.ux[i];
+    pred_.uy[i] = cfg_.uy[i];
+    rotate_unit(pred_.ux[i], pred_.uy[i], dt * k1_.w[i]);
+    pdnx_[i] = dnx_[i] + dt * f1_.fx[i] * mob_.inv_area[i];
+    pdny_[i] = dny_[i] + dt * f1_.fy[i] * mob_.inv_area[i];
+  }
+  const double strain_pred = strain_ + gdot * dt;
+  if (ensure_list(pred_, pdnx_, pdny_, strain_pred, 2)) {
+    // The list now starts at the predictor: measure the rest of the step from there.
+    for (std::size_t i = 0; i < n; ++i) {
+      dnx_[i] = -dt * f1_.fx[i] * mob_.inv_area[i];
+      dny_[i] = -dt * f1_.fy[i] * mob_.inv_area[i];
+    }
+  }
+  if (hook_) hook_(pred_, nl_, 2);
+  compute_forces(pred_, nl_, p_.kernel, Extras::No, f2_);
+  check_forces(f2_, 2);
+  compute_rates(pred_, f2_, mob_, gdot, k2_);
+
+  // Corrector.
+  const double h = 0.5 * dt;
+  for (std::size_t i = 0; i < n; ++i) {
+    cfg_.x[i] += h * (k1_.vx[i] + k2_.vx[i]);
+    cfg_.y[i] += h * (k1_.vy[i] + k2_.vy[i]);
+    const double dth = h * (k1_.w[i] + k2_.w[i]);
+    cfg_.theta[i] += dth;
+    rotate_unit(cfg_.ux[i], cfg_.uy[i], dth);
+    dnx_[i] += h * (f1_.fx[i] + f2_.fx[i]) * mob_.inv_area[i];
+    dny_[i] += h * (f1_.fy[i] + f2_.fy[i]) * mob_.inv_area[i];
+  }
+  cfg_.box = pred_.box;
+  for (std::size_t i = 0; i < n; ++i) cfg_.box.wrap(cfg_.x[i], cfg_.y[i]);
+  strain_ = strain_pred;
+  ++step_;
+}
+
+}  // namespace sphero

@@ -1,0 +1,141 @@
+#include "sphero/geometry/neighbor_list.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sphero/core/error.hpp"
+#include "sphero/geometry/spine_geometry.hpp"
+
+namespace sphero {
+namespace {
+
+// Spine distance of i and j (nearest image) below d_ij + skin? A crossing counts as close.
+bool within(const Configuration& c, std::size_t i, std::size_t j, double skin) {
+  double dx = c.x[i] - c.x[j], dy = c.y[i] - c.y[j];
+  c.box.nearest_image(dx, dy);
+  const double reach = c.A[i] + c.A[j] + c.R[i] + c.R[j] + skin;
+  if (dx * dx + dy * dy >= reach * reach) return false;
+  const ClosestPoints cp =
+      closest_points({dx, dy, c.ux[i], c.uy[i], c.ux[j], c.uy[j], c.A[i], c.A[j]});
+  return cp.crossed || cp.r < c.R[i] + c.R[j] + skin;
+}
+
+}  // namespace
+
+void brute_force_pairs(const Configuration& c, double skin, std::vector<std::int32_t>& first,
+                       std::vector<std::int32_t>& second) {
+  first.clear();
+  second.clear();
+  for (std::size_t i = 0; i < c.size(); ++i)
+    for (std::size_t j = i + 1; j < c.size(); ++j)
+      if (within(c, i, j, skin)) {
+        first.push_back(static_cast<std::int32_t>(i));
+        second.push_back(static_cast<std::int32_t>(j));
+      }
+}
+
+void NeighborList::build(const Configuration& c, double strain) {
+  ref_.x = c.x;
+  ref_.y = c.y;
+  ref_.ux = c.ux;
+  ref_.uy = c.uy;
+  ref_.L = c.box.L;
+  ref_.gamma = c.box.gamma;
+  ref_.strain = strain;
+  ++ref_.builds;
+  build_pairs(c);
+}
+
+void NeighborList::restore(const Configuration& c, const Reference& ref) {
+  ref_ = ref;
+  Configuration at_build = c;
+  at_build.x = ref.x;
+  at_build.y = ref.y;
+  at_build.ux = ref.ux;
+  at_build.uy = ref.uy;
+  at_build.box.L = ref.L;
+  at_build.box.gamma = ref.gamma;
+  build_pairs(at_build);
+}
+
+void NeighborList::build_pairs(const Configuration& c) {
+  const std::size_t n = c.size();
+  const double L = c.box.L;
+  rc_ = 2.0 * c.max_reach() + skin_;
+  if (L < min_box_length(c.max_reach(), skin_))
+    throw Error("neighbour list: box length " + std::to_string(L) +
+                " is below twice the interaction range (" +
+                std::to_string(min_box_length(c.max_reach(), skin_)) + ")");
+  first_.clear();
+  second_.clear();
+  const int nc = static_cast<int>(std::floor(L / rc_));
+  if (nc < 3) {
+    brute_force_pairs(c, skin_, first_, second_);
+    return;
+  }
+  const double cw = L / nc;
+  // Bin wrapped copies (the Heun predictor is not wrapped).
+  wx_.assign(c.x.begin(), c.x.end());
+  wy_.assign(c.y.begin(), c.y.end());
+  for (std::size_t i = 0; i < n; ++i) c.box.wrap(wx_[i], wy_[i]);
+  auto col_of = [&](double x) { return std::min(nc - 1, std::max(0, int(std::floor(x / cw)))); };
+  auto row_of = [&](double y) {
+    return std::min(nc - 1, std::max(0, int(std::floor((y + 0.5 * L) / cw))));
+  };
+  cell_head_.assign(std::size_t(nc) * nc, -1);
+  cell_next_.assign(n, -1);
+  // Insert in reverse so each cell lists its particles in increasing index order.
+  for (std::size_t k = n; k-- > 0;) {
+    const std::size_t cell = std::size_t(row_of(wy_[k])) * nc + col_of(wx_[k]);
+    cell_next_[k] = cell_head_[cell];
+    cell_head_[cell] = static_cast<std::int32_t>(k);
+  }
+  const double shear = c.box.gamma * L;
+  for (std::size_t i = 0; i < n; ++i) {
+    const int row_i = row_of(wy_[i]);
+    for (int dr = -1; dr <= 1; ++dr) {
+      int row = row_i + dr;
+      double xs = wx_[i];
+      if (row < 0) row += nc, xs += shear;        // images one box down sit at x - gamma L
+      else if (row >= nc) row -= nc, xs -= shear;  // images one box up sit at x + gamma L
+      const int c_lo = int(std::floor((xs - rc_) / cw));
+      const int c_hi = int(std::floor((xs + rc_) / cw));
+      const int ncols = std::min(nc, c_hi - c_lo + 1);
+      for (int k = 0; k < ncols; ++k) {
+        const int col = ((c_lo + k) % nc + nc) % nc;
+        for (int j = cell_head_[std::size_t(row) * nc + col]; j >= 0; j = cell_next_[j]) {
+          if (std::size_t(j) <= i) continue;
+          if (within(c, i, std::size_t(j), skin_)) {
+            first_.push_back(static_cast<std::int32_t>(i));
+            second_.push_back(j);
+          }
+        }
+      }
+    }
+  }
+  // The three rows are searched independently: sort each i's partners so the order (and hence
+  // the force summation order) depends only on the configuration.
+  std::size_t b = 0;
+  while (b < first_.size()) {
+    std::size_t e = b;
+    while (e < first_.size() && first_[e] == first_[b]) ++e;
+    std::sort(second_.begin() + b, second_.begin() + e);
+    b = e;
+  }
+}
+
+bool NeighborList::needs_rebuild(const Configuration& c, const std::vector<double>& dnx,
+                                 const std::vector<double>& dny, double strain) const {
+  double m1 = 0, m2 = 0;  // the two largest m_i
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const double ex = c.ux[i] - ref_.ux[i], ey = c.uy[i] - ref_.uy[i];
+    const double m =
+        std::sqrt(dnx[i] * dnx[i] + dny[i] * dny[i]) + c.A[i] * std::sqrt(ex * ex + ey * ey);
+    if (m > m1) m2 = m1, m1 = m;
+    else if (m > m2) m2 = m;
+  }
+  const double dg = std::abs(strain - ref_.strain);
+  return (m1 + m2) * (1.0 + dg) + dg * rc_ >= skin_;
+}
+
+}  // namespace sphero

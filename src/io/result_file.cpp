@@ -1,0 +1,261 @@
+#include "sphero/io/result_file.hpp"
+
+#include <fcntl.h>
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <vector>
+
+#include "sphero/core/error.hpp"
+
+namespace sphero {
+namespace {
+
+// Turns HDF5's negative return codes into an Error that names the file and the operation.
+struct H5Checker {
+  std::string file;
+  hid_t operator()(hid_t id, const char* what) const {
+    if (id < 0) throw Error("result file '" + file + "': HDF5 failed to " + what);
+    return id;
+  }
+};
+
+class Handle {
+ public:
+  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  ~Handle() {
+    if (id_ >= 0) close_(id_);
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  operator hid_t() const { return id_; }
+
+ private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
+void attr_double(const H5Checker& ck, hid_t obj, const std::string& name, double v) {
+  Handle sp(ck(H5Screate(H5S_SCALAR), "create a dataspace"), H5Sclose);
+  Handle a(ck(H5Acreate2(obj, name.c_str(), H5T_NATIVE_DOUBLE, sp, H5P_DEFAULT, H5P_DEFAULT),
+              ("create attribute " + name).c_str()),
+           H5Aclose);
+  ck(H5Awrite(a, H5T_NATIVE_DOUBLE, &v), ("write attribute " + name).c_str());
+}
+
+void attr_string(const H5Checker& ck, hid_t obj, const std::string& name, const std::string& v) {
+  Handle t(ck(H5Tcopy(H5T_C_S1), "copy a string type"), H5Tclose);
+  ck(H5Tset_size(t, v.size() + 1), "size a string type");
+  Handle sp(ck(H5Screate(H5S_SCALAR), "create a dataspace"), H5Sclose);
+  Handle a(ck(H5Acreate2(obj, name.c_str(), t, sp, H5P_DEFAULT, H5P_DEFAULT),
+              ("create attribute " + name).c_str()),
+           H5Aclose);
+  ck(H5Awrite(a, t, v.c_str()), ("write attribute " + name).c_str());
+}
+
+void dataset_doubles(const H5Checker& ck, hid_t loc, const std::string& name,
+                     const std::vector<double>& v) {
+  const hsize_t n = v.size();
+  Handle sp(ck(H5Screate_simple(1, &n, nullptr), "create a dataspace"), H5Sclose);
+  Handle lcpl(ck(H5Pcreate(H5P_LINK_CREATE), "create a property list"), H5Pclose);
+  ck(H5Pset_create_intermediate_group(lcpl, 1), "set intermediate groups");
+  Handle d(ck(H5Dcreate2(loc, name.c_str(), H5T_NATIVE_DOUBLE, sp, lcpl, H5P_DEFAULT, H5P_DEFAULT),
+              ("create dataset " + name).c_str()),
+           H5Dclose);
+  if (n) ck(H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
+            ("write dataset " + name).c_str());
+}
+
+void dataset_strings(const H5Checker& ck, hid_t loc, const std::string& name,
+                     const std::vector<std::string>& v) {
+  std::vector<const char*> p;
+  for (const auto& s : v) p.push_back(s.c_str());
+  const hsize_t n = v.size();
+  Handle t(ck(H5Tcopy(H5T_C_S1), "copy a string type"), H5Tclose);
+  ck(H5Tset_size(t, H5T_VARIABLE), "size a string type");
+  Handle sp(ck(H5Screate_simple(1, &n, nullptr), "create a dataspace"), H5Sclose);
+  Handle d(ck(H5Dcreate2(loc, name.c_str(), t, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+              ("create dataset " + name).c_str()),
+           H5Dclose);
+  if (n) ck(H5Dwrite(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, p.data()),
+            ("write dataset " + name).c_str());
+}
+
+hid_t make_group(const H5Checker& ck, hid_t loc, const char* name) {
+  return ck(H5Gcreate2(loc, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+            (std::string("create group ") + name).c_str());
+}
+
+void fsync_path(const std::string& path, const std::string& shown) {
+  const int fd = ::open(path.c_str(), O_RDONLY);
+  if (fd < 0 || ::fsync(fd) != 0) {
+    const std::string why = std::strerror(errno);
+    if (fd >= 0) ::close(fd);
+    throw Error("result file '" + shown + "': cannot sync to disk: " + why);
+  }
+  ::close(fd);
+}
+
+}  // namespace
+
+void write_task_result(const std::string& path, const TaskParams& params, const Provenance& prov,
+                       const RunInfo& info, const SampleSeries& series, const Summary& summary,
+                       const ArrayMap& measurements) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const std::string tmp = path + ".tmp";
+  const H5Checker ck{path};
+  {
+    Handle f(ck(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
+                ("create (as " + tmp + ")").c_str()),
+             H5Fclose);
+    attr_string(ck, f, "format", "sphero-task-result");
+    attr_double(ck, f, "format_version", 1);
+    attr_string(ck, f, "code_version", prov.code_version);
+    attr_string(ck, f, "version", prov.version);
+    attr_string(ck, f, "compiler", prov.compiler);
+    attr_string(ck, f, "build_type", prov.build_type);
+    attr_string(ck, f, "build_flags", prov.build_flags);
+    attr_string(ck, f, "isa", prov.isa);
+    attr_string(ck, f, "units",
+                "length 2 R_small = 1, energy k_e = 1, time t0 = 1 (k_d = 1); stresses in k_e/"
+                "(2R_small)^2; strains dimensionless");
+    {
+      Handle g(make_group(ck, f, "parameters"), H5Gclose);
+      for (const auto& [k, v] : params.to_map()) attr_double(ck, g, k, v[0]);
+    }
+    {
+      Handle g(make_group(ck, f, "run"), H5Gclose);
+      attr_double(ck, g, "steps", double(info.steps));
+      attr_double(ck, g, "strain", info.strain);
+      attr_double(ck, g, "samples", double(series.rows()));
+      attr_double(ck, g, "list_builds", double(info.list_builds));
+      attr_double(ck, g, "relax_steps", double(info.relax.steps));
+      attr_double(ck, g, "relax_min_r_over_d", info.relax.min_r_over_d);
+      attr_double(ck, g, "relax_reached", info.relax.reached ? 1 : 0);
+      attr_double(ck, g, "wall_seconds", info.wall_seconds);
+      attr_double(ck, g, "series_every", double(info.series_every));
+      attr_string(ck, g, "status", info.status);
+    }
+    {
+      Handle g(make_group(ck, f, "series"), H5Gclose);
+      attr_string(ck, g, "description",
+                  "per-sample time series, every series_every-th sample; stress components in "
+                  "the lab frame (x flow, y gradient)");
+      const std::size_t every = std::size_t(std::max(1LL, info.series_every));
+      for (const auto& name : series.names()) {
+        const auto& col = series.column(name);
+        std::vector<double> thin;
+        for (std::size_t k = 0; k < col.size(); k += every) thin.push_back(col[k]);
+        dataset_doubles(ck, g, name, thin);
+      }
+    }
+    {
+      Handle g(make_group(ck, f, "averages"), H5Gclose);
+      attr_string(ck, g, "description",
+                  "value +- error (one standard deviation; blocking for means, jackknife over "
+                  "the same blocks for non-linear quantities); converged = 0 flags too few "
+                  "blocks");
+      std::vector<std::string> names;
+      std::vector<double> val, err, conv, n, bs;
+      for (const auto& [k, e] : summary) {
+        names.push_back(k);
+        val.push_back(e.value), err.push_back(e.error), conv.push_back(e.converged ? 1 : 0);
+        n.push_back(double(e.samples)), bs.push_back(double(e.block_size));
+      }
+      dataset_strings(ck, g, "name", names);
+      dataset_doubles(ck, g, "value", val);
+      dataset_doubles(ck, g, "error", err);
+      dataset_doubles(ck, g, "converged", conv);
+      dataset_doubles(ck, g, "samples", n);
+      dataset_doubles(ck, g, "block_size", bs);
+    }
+    {
+      Handle g(make_group(ck, f, "measurements"), H5Gclose);
+      for (const auto& [k, v] : measurements)
+        if (k.rfind("series/", 0) != 0) dataset_doubles(ck, g, k, v);
+    }
+    ck(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush");
+  }
+  fsync_path(tmp, path);
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw Error("result file '" + path + "': cannot rename " + tmp + " into place: " +
+                std::strerror(errno));
+}
+
+namespace {
+herr_t collect_dataset(hid_t, const char* name, const H5L_info_t*, void* data) {
+  auto* out = static_cast<std::vector<std::string>*>(data);
+  out->push_back(name);
+  return 0;
+}
+herr_t collect_attr(hid_t, const char* name, const H5A_info_t*, void* data) {
+  static_cast<std::vector<std::string>*>(data)->push_back(name);
+  return 0;
+}
+}  // namespace
+
+ArrayMap read_result_group(const std::string& path, const std::string& group) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const H5Checker ck{path};
+  Handle f(ck(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "open"), H5Fclose);
+  Handle g(ck(H5Gopen2(f, group.c_str(), H5P_DEFAULT), ("open group " + group).c_str()),
+           H5Gclose);
+  std::vector<std::string> names;
+  ck(H5Literate(g, H5_INDEX_NAME, H5_ITER_INC, nullptr, collect_dataset, &names),
+     "list a group");
+  ArrayMap out;
+  for (const auto& n : names) {
+    Handle d(H5Dopen2(g, n.c_str(), H5P_DEFAULT), H5Dclose);
+    if (d < 0) continue;  // a subgroup
+    Handle t(ck(H5Dget_type(d), "get a type"), H5Tclose);
+    if (H5Tget_class(t) != H5T_FLOAT) continue;
+    Handle sp(ck(H5Dget_space(d), "get a dataspace"), H5Sclose);
+    const hssize_t count = H5Sget_simple_extent_npoints(sp);
+    std::vector<double> v(std::size_t(std::max<hssize_t>(0, count)));
+    if (!v.empty())
+      ck(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
+         ("read dataset " + n).c_str());
+    out[n] = std::move(v);
+  }
+  return out;
+}
+
+ArrayMap read_result_attributes(const std::string& path, const std::string& group) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const H5Checker ck{path};
+  Handle f(ck(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "open"), H5Fclose);
+  Handle g(ck(H5Oopen(f, group.c_str(), H5P_DEFAULT), ("open " + group).c_str()), H5Oclose);
+  std::vector<std::string> names;
+  ck(H5Aiterate2(g, H5_INDEX_NAME, H5_ITER_INC, nullptr, collect_attr, &names),
+     "list attributes");
+  ArrayMap out;
+  for (const auto& n : names) {
+    Handle a(ck(H5Aopen(g, n.c_str(), H5P_DEFAULT), "open an attribute"), H5Aclose);
+    Handle t(ck(H5Aget_type(a), "get a type"), H5Tclose);
+    if (H5Tget_class(t) != H5T_FLOAT) continue;
+    double v = 0;
+    ck(H5Aread(a, H5T_NATIVE_DOUBLE, &v), "read an attribute");
+    out[n] = {v};
+  }
+  return out;
+}
+
+std::string read_result_string_attribute(const std::string& path, const std::string& group,
+                                         const std::string& name) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const H5Checker ck{path};
+  Handle f(ck(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "open"), H5Fclose);
+  Handle g(ck(H5Oopen(f, group.c_str(), H5P_DEFAULT), ("open " + group).c_str()), H5Oclose);
+  Handle a(ck(H5Aopen(g, name.c_str(), H5P_DEFAULT), ("open attribute " + name).c_str()),
+           H5Aclose);
+  Handle t(ck(H5Aget_type(a), "get a type"), H5Tclose);
+  std::string s(H5Tget_size(t), '\0');
+  ck(H5Aread(a, t, s.data()), ("read attribute " + name).c_str());
+  if (const auto z = s.find('\0'); z != std::string::npos) s.resize(z);
+  return s;
+}
+
+}  // namespace sphero

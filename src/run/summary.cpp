@@ -1,0 +1,79 @@
+#include "sphero/run/summary.hpp"
+
+#include <cmath>
+
+#include "sphero/measure/stress.hpp"
+#include "sphero/stats/block_average.hpp"
+#include "sphero/stats/jackknife.hpp"
+
+namespace sphero {
+namespace {
+
+// Undefined samples (NaN: e.g. min_r_over_d with no contact) are left out and counted.
+Estimate mean_of(const std::vector<double>& x) {
+  std::vector<double> finite;
+  finite.reserve(x.size());
+  for (const double v : x)
+    if (std::isfinite(v)) finite.push_back(v);
+  Estimate e;
+  e.samples = (long long)finite.size();
+  if (finite.empty()) {
+    e.value = e.error = std::nan("");
+    return e;
+  }
+  const BlockingResult b = blocking_analysis(finite);
+  e.value = b.mean;
+  e.error = b.error;
+  e.converged = b.converged;
+  e.block_size = (long long)b.block_size;
+  return e;
+}
+
+std::vector<double> combine(const std::vector<double>& a, const std::vector<double>& b, double ka,
+                            double kb) {
+  std::vector<double> out(a.size());
+  for (std::size_t k = 0; k < a.size(); ++k) out[k] = ka * a[k] + kb * b[k];
+  return out;
+}
+
+}  // namespace
+
+Summary summarize(const SampleSeries& s, double gdot) {
+  Summary out;
+  for (const auto& name : s.names())
+    if (name != "strain") out["mean/" + name] = mean_of(s.column(name));
+  if (s.rows() < 2) return out;
+
+  const std::vector<double> pxx = combine(s.column("pxx_el"), s.column("pxx_dis"), 1, 1);
+  const std::vector<double> pxy = combine(s.column("pxy_el"), s.column("pxy_dis"), 1, 1);
+  const std::vector<double> pyx = combine(s.column("pyx_el"), s.column("pyx_dis"), 1, 1);
+  const std::vector<double> pyy = combine(s.column("pyy_el"), s.column("pyy_dis"), 1, 1);
+  out["p_el"] = mean_of(combine(s.column("pxx_el"), s.column("pyy_el"), 0.5, 0.5));
+  out["p_dis"] = mean_of(combine(s.column("pxx_dis"), s.column("pyy_dis"), 0.5, 0.5));
+
+  // Non-linear in the averaged tensor: jackknife over blocks longer than the longest correlation
+  // of the four components.
+  const std::vector<SeriesView> views{pxx, pxy, pyx, pyy};
+  const BlockSizeChoice choice = choose_block_size(views);
+  static const char* kNames[] = {"p",  "sigma_xy", "N1",    "sigma", "theta_minus",
+                                 "mu", "eta",      "eta_p", "J"};
+  const auto f = [gdot](const std::vector<double>& m) {
+    const Rheology h = rheology({m[0], m[1], m[2], m[3]}, gdot);
+    return std::vector<double>{h.p,  h.sigma_xy, h.N1,    h.sigma, h.theta_minus_deg,
+                               h.mu, h.eta,      h.eta_p, h.J};
+  };
+  const std::size_t bs = std::max<std::size_t>(1, choice.block_size);
+  const JackknifeMultiResult jk = jackknife_multi(views, BlockSize{bs}, f);
+  for (std::size_t k = 0; k < jk.value.size(); ++k) {
+    Estimate e;
+    e.value = jk.value[k];
+    e.error = jk.error[k];
+    e.converged = choice.converged;
+    e.samples = (long long)s.rows();
+    e.block_size = (long long)bs;
+    out[kNames[k]] = e;
+  }
+  return out;
+}
+
+}  // namespace sphero

@@ -1,0 +1,129 @@
+#include "sphero/run/task_params.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "sphero/core/error.hpp"
+#include "sphero/geometry/configuration.hpp"
+#include "sphero/geometry/neighbor_list.hpp"
+
+namespace sphero {
+namespace {
+
+[[noreturn]] void refuse(const char* option, double value, const char* range) {
+  std::ostringstream m;
+  m.precision(17);
+  m << "option -" << option << " " << value << " is out of range: allowed " << range;
+  throw Error(m.str());
+}
+
+long long steps_for(double strain, double gdot, double dt) {
+  return (long long)std::llround(strain / (gdot * dt));
+}
+
+}  // namespace
+
+void TaskParams::validate() const {
+  if (!(alpha >= 0 && alpha <= 100)) refuse("alpha", alpha, "0 <= alpha <= 100");
+  if (!(phi > 0 && phi < 1)) refuse("phi", phi, "0 < phi < 1");
+  if (!(gdot > 0 && gdot <= 1)) refuse("gdot", gdot, "0 < gdot <= 1");
+  if (!(N >= 2 && N % 2 == 0 && N <= (1LL << 24)))
+    refuse("N", double(N), "an even number, 2 <= N <= 16777216");
+  if (!(size_ratio >= 1 && size_ratio <= 10)) refuse("size_ratio", size_ratio, "1 <= ratio <= 10");
+  if (!(dt > 0 && dt <= 0.1)) refuse("dt", dt, "0 < dt <= 0.1");
+  if (!(strain > 0 && std::isfinite(strain))) refuse("strain", strain, "strain > 0");
+  if (!(transient >= 0 && transient < strain))
+    refuse("transient", transient, "0 <= transient < strain");
+  if (!(sample_every > 0 && sample_every <= strain - transient))
+    refuse("sample_every", sample_every, "0 < sample_every <= strain - transient");
+  if (!(skin > 0 && skin <= 10)) refuse("skin", skin, "0 < skin <= 10");
+  if (!(relax_max_motion > 0 && relax_max_motion <= 1))
+    refuse("relax_max_motion", relax_max_motion, "0 < relax_max_motion <= 1");
+  if (!(relax_target >= 0 && relax_target < 1))
+    refuse("relax_target", relax_target, "0 <= relax_target < 1");
+  if (!(relax_max_steps >= 0)) refuse("relax_max_steps", double(relax_max_steps), ">= 0");
+  if (seed > (1ULL << 53)) refuse("seed", double(seed), "0 <= seed <= 2^53");
+  if (total_steps() > (1LL << 50)) refuse("strain", strain, "strain / (gdot dt) below 2^50 steps");
+}
+
+void TaskParams::validate_box() const {
+  const Configuration c = make_bidisperse(std::size_t(N), alpha, phi, size_ratio);
+  const double need = NeighborList::min_box_length(c.max_reach(), skin);
+  if (c.box.L >= need) return;
+  // L^2 = N <Area> / phi grows linearly in N: smallest even N with L >= need.
+  const double area_per_particle = c.total_area() / double(N);
+  long long n_min = (long long)std::ceil(need * need * phi / area_per_particle);
+  if (n_min % 2) ++n_min;
+  std::ostringstream m;
+  m << "option -N " << N << " is too small at phi = " << phi << ", alpha = " << alpha
+    << ": the box (L = " << c.box.L << ") must be at least " << need
+    << " long for the nearest-image rule (twice 2 (A + R)_max + skin); the smallest N that works "
+       "is "
+    << n_min;
+  throw Error(m.str());
+}
+
+long long TaskParams::total_steps() const { return steps_for(strain, gdot, dt); }
+long long TaskParams::transient_steps() const { return steps_for(transient, gdot, dt); }
+long long TaskParams::sample_interval() const {
+  return std::max(1LL, steps_for(sample_every, gdot, dt));
+}
+
+ArrayMap TaskParams::to_map() const {
+  return {{"alpha", {alpha}},
+          {"phi", {phi}},
+          {"gdot", {gdot}},
+          {"seed", {double(seed)}},
+          {"N", {double(N)}},
+          {"size_ratio", {size_ratio}},
+          {"dt", {dt}},
+          {"strain", {strain}},
+          {"transient", {transient}},
+          {"sample_every", {sample_every}},
+          {"skin", {skin}},
+          {"relax_max_motion", {relax_max_motion}},
+          {"relax_target", {relax_target}},
+          {"relax_max_steps", {double(relax_max_steps)}}};
+}
+
+TaskParams TaskParams::from_map(const ArrayMap& m) {
+  auto get = [&](const char* k) {
+    const auto it = m.find(k);
+    if (it == m.end() || it->second.size() != 1)
+      throw Error(std::string("task parameters: missing '") + k + "'");
+    return it->second[0];
+  };
+  TaskParams p;
+  p.alpha = get("alpha");
+  p.phi = get("phi");
+  p.gdot = get("gdot");
+  p.seed = std::uint64_t(get("seed"));
+  p.N = (long long)get("N");
+  p.size_ratio = get("size_ratio");
+  p.dt = get("dt");
+  p.strain = get("strain");
+  p.transient = get("transient");
+  p.sample_every = get("sample_every");
+  p.skin = get("skin");
+  p.relax_max_motion = get("relax_max_motion");
+  p.relax_target = get("relax_target");
+  p.relax_max_steps = (long long)get("relax_max_steps");
+  return p;
+}
+
+std::string TaskParams::model_difference(const TaskParams& o) const {
+  const ArrayMap a = to_map(), b = o.to_map();
+  // Only the schedule's end may change between restarts (a run can be extended).
+  for (const auto& [k, v] : a) {
+    if (k == "strain") continue;
+    if (b.at(k) != v) {
+      std::ostringstream m;
+      m.precision(17);
+      m << "-" << k << " is " << b.at(k)[0] << " but the saved run has " << v[0];
+      return m.str();
+    }
+  }
+  return {};
+}
+
+}  // namespace sphero

@@ -1,0 +1,22 @@
+include(GoogleTest)
+
+# One executable per test source, mirroring src/. Physics tests link the physics layer only
+# (no MPI, HDF5 or PETSc). Label "unit" is the default suite; "validation" holds long physics runs.
+function(sphero_add_tests dir lib label)
+  file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp)
+  foreach(src ${_srcs})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE ${lib} GTest::gtest_main)
+    target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+    target_compile_definitions(${name} PRIVATE
+      SPHERO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+      SPHERO_RUN_EXE="$<TARGET_FILE:sphero-run>")
+    gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  endforeach()
+endfunction()
+
+sphero_add_tests(physics sphero_physics unit)
+sphero_add_tests(io sphero_io unit)
+sphero_add_tests(app sphero_app unit)
+sphero_add_tests(validation sphero_app validation)
