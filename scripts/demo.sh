@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 scripts/setup-debian.sh
 scripts/build.sh
 mkdir -p demo
-build/sphero-run -N 256 -alpha 1 -phi 0.85 -gdot 1e-3 -seed 1 \
+build/bin/sphero-run -N 256 -alpha 1 -phi 0.85 -gdot 1e-3 -seed 1 \
   -strain 3 -transient 1 -sample_every 0.01 -progress_every 5 \
   -output demo/task.h5 "$@"
 /usr/bin/python3 analysis/show_result.py demo/task.h5

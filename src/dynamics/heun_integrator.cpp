@@ -8,6 +8,29 @@
 
 namespace sphero {
 
+void rotate_all(const double* ux, const double* uy, const double* a, double* ox, double* oy,
+                std::size_t n) {
+  int big = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double ai = a[i], a2 = ai * ai;
+    constexpr double k6 = 1.0 / 6, k20 = 1.0 / 20, k42 = 1.0 / 42, k72 = 1.0 / 72;
+    constexpr double k2 = 0.5, k12 = 1.0 / 12, k30 = 1.0 / 30, k56 = 1.0 / 56, k90 = 1.0 / 90;
+    const double s = ai * (1 - a2 * k6 * (1 - a2 * k20 * (1 - a2 * k42 * (1 - a2 * k72))));
+    const double c = 1 - a2 * k2 * (1 - a2 * k12 * (1 - a2 * k30 * (1 - a2 * k56 * (1 - a2 * k90))));
+    const double x = c * ux[i] - s * uy[i], y = s * ux[i] + c * uy[i];
+    const double fix = 0.5 * (3.0 - (x * x + y * y));
+    ox[i] = x * fix;
+    oy[i] = y * fix;
+    big |= !(std::abs(ai) < 0.05);  // also catches NaN
+  }
+  if (!big) return;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (std::abs(a[i]) < 0.05) continue;
+    ox[i] = ux[i], oy[i] = uy[i];
+    rotate_unit(ox[i], oy[i], a[i]);
+  }
+}
+
 HeunIntegrator::HeunIntegrator(const IntegratorParams& p, const Configuration& initial,
                                double strain, long long step)
     : p_(p), cfg_(initial), nl_(p.skin), strain_(strain), step_(step) {
@@ -29,6 +52,7 @@ void HeunIntegrator::init_workspace() {
   pred_ = cfg_;
   dnx_.assign(n, 0.0), dny_.assign(n, 0.0), pdnx_.assign(n, 0.0), pdny_.assign(n, 0.0);
   f1_.resize(n), f2_.resize(n), k1_.resize(n), k2_.resize(n);
+  angle_.assign(n, 0.0), new_ux_.assign(n, 0.0), new_uy_.assign(n, 0.0);
 }
 
 DynamicState HeunIntegrator::state() const {
@@ -84,12 +108,11 @@ void HeunIntegrator::step(StepObserver* obs) {
   for (std::size_t i = 0; i < n; ++i) {
     pred_.x[i] = cfg_.x[i] + dt * k1_.vx[i];
     pred_.y[i] = cfg_.y[i] + dt * k1_.vy[i];
-    pred_.ux[i] = cfg_.ux[i];
-    pred_.uy[i] = cfg_.uy[i];
-    rotate_unit(pred_.ux[i], pred_.uy[i], dt * k1_.w[i]);
+    angle_[i] = dt * k1_.w[i];
     pdnx_[i] = dnx_[i] + dt * f1_.fx[i] * mob_.inv_area[i];
     pdny_[i] = dny_[i] + dt * f1_.fy[i] * mob_.inv_area[i];
   }
+  rotate_all(cfg_.ux.data(), cfg_.uy.data(), angle_.data(), pred_.ux.data(), pred_.uy.data(), n);
   const double strain_pred = strain_ + gdot * dt;
   if (ensure_list(pred_, pdnx_, pdny_, strain_pred, 2)) {
     // The list now starts at the predictor: measure the rest of the step from there.
@@ -110,10 +133,13 @@ void HeunIntegrator::step(StepObserver* obs) {
     cfg_.y[i] += h * (k1_.vy[i] + k2_.vy[i]);
     const double dth = h * (k1_.w[i] + k2_.w[i]);
     cfg_.theta[i] += dth;
-    rotate_unit(cfg_.ux[i], cfg_.uy[i], dth);
+    angle_[i] = dth;
     dnx_[i] += h * (f1_.fx[i] + f2_.fx[i]) * mob_.inv_area[i];
     dny_[i] += h * (f1_.fy[i] + f2_.fy[i]) * mob_.inv_area[i];
   }
+  rotate_all(cfg_.ux.data(), cfg_.uy.data(), angle_.data(), new_ux_.data(), new_uy_.data(), n);
+  cfg_.ux.swap(new_ux_);
+  cfg_.uy.swap(new_uy_);
   cfg_.box = pred_.box;
   for (std::size_t i = 0; i < n; ++i) cfg_.box.wrap(cfg_.x[i], cfg_.y[i]);
   strain_ = strain_pred;

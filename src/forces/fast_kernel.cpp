@@ -16,6 +16,10 @@ constexpr int kBlock = 16;
 struct alignas(64) Packed {
   double x, y, ux, uy, A, R, pad0, pad1;
 };
+// Force, force, torque of one particle: one 256-bit read-modify-write per particle and pair.
+struct alignas(32) Accum {
+  double fx, fy, tau, pad;
+};
 
 // Round to nearest (even) without a library call: valid for |v| < 2^51.
 inline double round_fast(double v) {
@@ -115,9 +119,8 @@ void fast_forces(const Configuration& c, const std::int32_t* first, const std::i
   const double L = c.box.L, invL = 1.0 / L, gL = c.box.gamma * L;
   LanesIn l;
   LanesOut lo;
-  double* fxo = out.fx.data();
-  double* fyo = out.fy.data();
-  double* to = out.tau.data();
+  thread_local std::vector<Accum> acc;
+  acc.assign(n, Accum{0.0, 0.0, 0.0, 0.0});
   for (std::size_t b = 0; b < npairs; b += kBlock) {
     const int m = int(std::min<std::size_t>(kBlock, npairs - b));
     for (int k = 0; k < kBlock; ++k) {
@@ -153,12 +156,10 @@ void fast_forces(const Configuration& c, const std::int32_t* first, const std::i
         fx = ct.fx, fy = ct.fy, ti = ct.torque_i, tj = ct.torque_j, en = ct.energy;
         r = ct.r;
       }
-      fxo[i] += fx;
-      fyo[i] += fy;
-      fxo[j] -= fx;
-      fyo[j] -= fy;
-      to[i] += ti;
-      to[j] += tj;
+      Accum& ai = acc[i];
+      ai.fx += fx, ai.fy += fy, ai.tau += ti, ai.pad += 0.0;
+      Accum& aj = acc[j];
+      aj.fx -= fx, aj.fy -= fy, aj.tau += tj, aj.pad -= 0.0;
       if (extras && lo.touch[k] != 0.0) {
         out.energy += en;
         out.wxx += lo.dxo[k] * fx;
@@ -173,6 +174,11 @@ void fast_forces(const Configuration& c, const std::int32_t* first, const std::i
         if (r < out.min_gap[j]) out.min_gap[j] = r;
       }
     }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    out.fx[i] += acc[i].fx;
+    out.fy[i] += acc[i].fy;
+    out.tau[i] += acc[i].tau;
   }
 }
 

@@ -126,16 +126,28 @@ void NeighborList::build_pairs(const Configuration& c) {
 
 bool NeighborList::needs_rebuild(const Configuration& c, const std::vector<double>& dnx,
                                  const std::vector<double>& dny, double strain) const {
+  const std::size_t n = c.size();
+  motion_.resize(n);
+  const double* ux = c.ux.data();
+  const double* uy = c.uy.data();
+  const double* rx = ref_.ux.data();
+  const double* ry = ref_.uy.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double ex = ux[i] - rx[i], ey = uy[i] - ry[i];
+    const double m = std::sqrt(dnx[i] * dnx[i] + dny[i] * dny[i]) +
+                     c.A[i] * std::sqrt(ex * ex + ey * ey);
+    motion_[i] = m == m ? m : INFINITY;  // NaN forces a rebuild, where it is reported
+  }
   double m1 = 0, m2 = 0;  // the two largest m_i
-  for (std::size_t i = 0; i < c.size(); ++i) {
-    const double ex = c.ux[i] - ref_.ux[i], ey = c.uy[i] - ref_.uy[i];
-    const double m =
-        std::sqrt(dnx[i] * dnx[i] + dny[i] * dny[i]) + c.A[i] * std::sqrt(ex * ex + ey * ey);
-    if (m > m1) m2 = m1, m1 = m;
-    else if (m > m2) m2 = m;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double m = motion_[i];
+    if (m > m2) {
+      if (m > m1) m2 = m1, m1 = m;
+      else m2 = m;
+    }
   }
   const double dg = std::abs(strain - ref_.strain);
-  return (m1 + m2) * (1.0 + dg) + dg * rc_ >= skin_;
+  return !((m1 + m2) * (1.0 + dg) + dg * rc_ < skin_);
 }
 
 }  // namespace sphero

@@ -65,8 +65,9 @@ void dataset_doubles(const H5Checker& ck, hid_t loc, const std::string& name,
   Handle d(ck(H5Dcreate2(loc, name.c_str(), H5T_NATIVE_DOUBLE, sp, lcpl, H5P_DEFAULT, H5P_DEFAULT),
               ("create dataset " + name).c_str()),
            H5Dclose);
-  if (n) ck(H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
-            ("write dataset " + name).c_str());
+  if (n)
+    ck(H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
+       ("write dataset " + name).c_str());
 }
 
 void dataset_strings(const H5Checker& ck, hid_t loc, const std::string& name,
@@ -80,8 +81,8 @@ void dataset_strings(const H5Checker& ck, hid_t loc, const std::string& name,
   Handle d(ck(H5Dcreate2(loc, name.c_str(), t, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
               ("create dataset " + name).c_str()),
            H5Dclose);
-  if (n) ck(H5Dwrite(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, p.data()),
-            ("write dataset " + name).c_str());
+  if (n)
+    ck(H5Dwrite(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, p.data()), ("write dataset " + name).c_str());
 }
 
 hid_t make_group(const H5Checker& ck, hid_t loc, const char* name) {
@@ -181,8 +182,8 @@ void write_task_result(const std::string& path, const TaskParams& params, const 
   }
   fsync_path(tmp, path);
   if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw Error("result file '" + path + "': cannot rename " + tmp + " into place: " +
-                std::strerror(errno));
+    throw Error("result file '" + path + "': cannot rename " + tmp +
+                " into place: " + std::strerror(errno));
 }
 
 namespace {
@@ -201,11 +202,9 @@ ArrayMap read_result_group(const std::string& path, const std::string& group) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   const H5Checker ck{path};
   Handle f(ck(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "open"), H5Fclose);
-  Handle g(ck(H5Gopen2(f, group.c_str(), H5P_DEFAULT), ("open group " + group).c_str()),
-           H5Gclose);
+  Handle g(ck(H5Gopen2(f, group.c_str(), H5P_DEFAULT), ("open group " + group).c_str()), H5Gclose);
   std::vector<std::string> names;
-  ck(H5Literate(g, H5_INDEX_NAME, H5_ITER_INC, nullptr, collect_dataset, &names),
-     "list a group");
+  ck(H5Literate(g, H5_INDEX_NAME, H5_ITER_INC, nullptr, collect_dataset, &names), "list a group");
   ArrayMap out;
   for (const auto& n : names) {
     Handle d(H5Dopen2(g, n.c_str(), H5P_DEFAULT), H5Dclose);
@@ -229,8 +228,7 @@ ArrayMap read_result_attributes(const std::string& path, const std::string& grou
   Handle f(ck(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "open"), H5Fclose);
   Handle g(ck(H5Oopen(f, group.c_str(), H5P_DEFAULT), ("open " + group).c_str()), H5Oclose);
   std::vector<std::string> names;
-  ck(H5Aiterate2(g, H5_INDEX_NAME, H5_ITER_INC, nullptr, collect_attr, &names),
-     "list attributes");
+  ck(H5Aiterate2(g, H5_INDEX_NAME, H5_ITER_INC, nullptr, collect_attr, &names), "list attributes");
   ArrayMap out;
   for (const auto& n : names) {
     Handle a(ck(H5Aopen(g, n.c_str(), H5P_DEFAULT), "open an attribute"), H5Aclose);
@@ -249,8 +247,7 @@ std::string read_result_string_attribute(const std::string& path, const std::str
   const H5Checker ck{path};
   Handle f(ck(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "open"), H5Fclose);
   Handle g(ck(H5Oopen(f, group.c_str(), H5P_DEFAULT), ("open " + group).c_str()), H5Oclose);
-  Handle a(ck(H5Aopen(g, name.c_str(), H5P_DEFAULT), ("open attribute " + name).c_str()),
-           H5Aclose);
+  Handle a(ck(H5Aopen(g, name.c_str(), H5P_DEFAULT), ("open attribute " + name).c_str()), H5Aclose);
   Handle t(ck(H5Aget_type(a), "get a type"), H5Tclose);
   std::string s(H5Tget_size(t), '\0');
   ck(H5Aread(a, t, s.data()), ("read attribute " + name).c_str());

@@ -77,10 +77,16 @@ class HeunIntegrator {
   double strain_ = 0;
   long long step_ = 0;
   std::vector<double> dnx_, dny_, pdnx_, pdny_;
+  std::vector<double> angle_, new_ux_, new_uy_;
   ForceResult f1_, f2_;
   Rates k1_, k2_;
   StageHook hook_;
 };
+
+// Rotates every (ux, uy) by its angle a into (ox, oy), branch-free with the polynomial below so
+// the loop vectorises; the rare angles beyond its range are redone with sin/cos afterwards.
+void rotate_all(const double* ux, const double* uy, const double* a, double* ox, double* oy,
+                std::size_t n);
 
 // Rotates (ux, uy) by angle a: a Taylor polynomial for |a| < 0.05 (no libm call in the common
 // case; the first omitted terms are below 1e-22), then one Newton step towards |u| = 1, which keeps

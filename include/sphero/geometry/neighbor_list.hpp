@@ -60,6 +60,7 @@ class NeighborList {
   // Cell-list workspace, kept to avoid reallocation.
   std::vector<std::int32_t> cell_head_, cell_next_;
   std::vector<double> wx_, wy_;
+  mutable std::vector<double> motion_;
 };
 
 // All pairs with spine distance < d_ij + skin by brute force (tests and tiny systems).
