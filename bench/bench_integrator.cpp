@@ -38,9 +38,12 @@ int main(int argc, char** argv) {
   std::vector<Case> cases;
   for (int a = 1; a < argc; ++a) {
     const std::string k = argv[a];
-    if (k == "--steps" && a + 1 < argc) steps = std::atoll(argv[++a]);
-    else if (k == "--warmup" && a + 1 < argc) warmup = std::atoll(argv[++a]);
-    else if (k == "--N" && a + 1 < argc) N = std::size_t(std::atoll(argv[++a]));
+    if (k == "--steps" && a + 1 < argc)
+      steps = std::atoll(argv[++a]);
+    else if (k == "--warmup" && a + 1 < argc)
+      warmup = std::atoll(argv[++a]);
+    else if (k == "--N" && a + 1 < argc)
+      N = std::size_t(std::atoll(argv[++a]));
     else if (k == "--case" && a + 1 < argc) {
       Case c{};
       if (std::sscanf(argv[++a], "%lf:%lf", &c.alpha, &c.phi) != 2) {

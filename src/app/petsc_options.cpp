@@ -47,6 +47,8 @@ PetscSession::PetscSession(int* argc, char*** argv, const char* help) {
   petsc_check(PetscInitialize(argc, argv, nullptr, help), "PETSc start-up");
 }
 
-PetscSession::~PetscSession() { PetscFinalize(); }
+PetscSession::~PetscSession() {
+  PetscFinalize();
+}
 
 }  // namespace sphero

@@ -31,10 +31,10 @@ const char* kHelp =
 
 struct ProgramOptions {
   std::string output = "sphero_result.h5";
-  std::string checkpoint;    // default: <output>.chk
-  std::string input_config;  // start from this text configuration
-  std::string final_config;  // default: <output>.final.txt
-  std::string force_dump;    // write forces of -input_config (or the start) and stop
+  std::string checkpoint;         // default: <output>.chk
+  std::string input_config;       // start from this text configuration
+  std::string final_config;       // default: <output>.final.txt
+  std::string force_dump;         // write forces of -input_config (or the start) and stop
   double checkpoint_every = 900;  // wall-clock seconds
   double progress_every = 30;     // wall-clock seconds
   PetscInt series_every = 1;
@@ -65,9 +65,8 @@ PetscErrorCode declare(ProgramOptions* o) {
                              o->checkpoint_every, &o->checkpoint_every, nullptr));
   PetscCall(PetscOptionsReal("-progress_every", "Wall-clock seconds between progress lines", "",
                              o->progress_every, &o->progress_every, nullptr));
-  PetscCall(PetscOptionsInt("-series_every",
-                            "Store every k-th sample in the result's time series", "",
-                            o->series_every, &o->series_every, nullptr));
+  PetscCall(PetscOptionsInt("-series_every", "Store every k-th sample in the result's time series",
+                            "", o->series_every, &o->series_every, nullptr));
   PetscCall(PetscOptionsBool("-restart", "Continue from the checkpoint if there is one", "",
                              o->restart, &o->restart, nullptr));
   PetscOptionsEnd();
@@ -133,12 +132,14 @@ int run(const TaskParams& params, const ProgramOptions& o) {
     if (ck) {
       const std::string diff = ck->params.model_difference(params);
       if (!diff.empty())
-        throw Error("checkpoint '" + o.checkpoint + "': refusing to continue with other model "
-                    "options: " + diff + " (remove the checkpoint to start anew)");
+        throw Error("checkpoint '" + o.checkpoint +
+                    "': refusing to continue with other model "
+                    "options: " +
+                    diff + " (remove the checkpoint to start anew)");
       if (params.total_steps() < ck->state.dyn.step)
         throw Error("checkpoint '" + o.checkpoint + "': -strain " + std::to_string(params.strain) +
-                    " is below the strain already done (" +
-                    std::to_string(ck->state.dyn.strain) + ")");
+                    " is below the strain already done (" + std::to_string(ck->state.dyn.strain) +
+                    ")");
       run.emplace(params, ck->state);
       std::printf("sphero-run: continuing from %s at step %lld, strain %.6g\n",
                   o.checkpoint.c_str(), ck->state.dyn.step, ck->state.dyn.strain);
@@ -153,11 +154,11 @@ int run(const TaskParams& params, const ProgramOptions& o) {
       run.emplace(params);
     }
     const RelaxReport& r = run->relax_report();
-    std::printf("sphero-run: N = %lld, alpha = %g, phi = %g, gdot = %g, seed = %llu; L = %.6g; "
-                "start-up relaxation %lld steps (min r/d %.3g)\n",
-                params.N, params.alpha, params.phi, params.gdot,
-                (unsigned long long)params.seed, run->integrator().configuration().box.L, r.steps,
-                r.min_r_over_d);
+    std::printf(
+        "sphero-run: N = %lld, alpha = %g, phi = %g, gdot = %g, seed = %llu; L = %.6g; "
+        "start-up relaxation %lld steps (min r/d %.3g)\n",
+        params.N, params.alpha, params.phi, params.gdot, (unsigned long long)params.seed,
+        run->integrator().configuration().box.L, r.steps, r.min_r_over_d);
   }
   std::fflush(stdout);
 
@@ -172,9 +173,10 @@ int run(const TaskParams& params, const ProgramOptions& o) {
       const auto now = clock::now();
       if (stop_requested()) {
         write_checkpoint(o.checkpoint, params, run->state(), prov);
-        std::printf("sphero-run: signal %d: checkpoint written to %s at step %lld; run again to "
-                    "continue\n",
-                    stop_signal(), o.checkpoint.c_str(), run->integrator().steps());
+        std::printf(
+            "sphero-run: signal %d: checkpoint written to %s at step %lld; run again to "
+            "continue\n",
+            stop_signal(), o.checkpoint.c_str(), run->integrator().steps());
         return kExitInterrupted;
       }
       if (std::chrono::duration<double>(now - t_ckpt).count() >= o.checkpoint_every) {
@@ -185,11 +187,12 @@ int run(const TaskParams& params, const ProgramOptions& o) {
         const double el = std::chrono::duration<double>(now - t_start).count();
         const long long done = run->integrator().steps();
         const double rate = double(done - steps0) / el;
-        std::printf("sphero-run: strain %.4g of %.4g (%.1f%%), step %lld, %.0f steps/s, %.3g "
-                    "ns/particle-step, left %s\n",
-                    run->integrator().strain(), params.strain, 100.0 * double(done) / double(total),
-                    done, rate, 1e9 / (rate * double(params.N)),
-                    format_duration(double(total - done) / rate).c_str());
+        std::printf(
+            "sphero-run: strain %.4g of %.4g (%.1f%%), step %lld, %.0f steps/s, %.3g "
+            "ns/particle-step, left %s\n",
+            run->integrator().strain(), params.strain, 100.0 * double(done) / double(total), done,
+            rate, 1e9 / (rate * double(params.N)),
+            format_duration(double(total - done) / rate).c_str());
         std::fflush(stdout);
         t_prog = now;
       }
@@ -209,17 +212,19 @@ int run(const TaskParams& params, const ProgramOptions& o) {
   info.wall_seconds = wall;
   info.series_every = o.series_every;
   const Summary summary = summarize(run->sampler().series(), params.gdot);
-  write_task_result(o.output, params, prov, info, run->sampler().series(), summary,
-                    st.measurements);
+  ArrayMap measurements;
+  run->sampler().results(measurements);
+  write_task_result(o.output, params, prov, info, run->sampler().series(), summary, measurements);
   write_configuration(o.final_config, run->integrator().configuration());
   write_checkpoint(o.checkpoint, params, st, prov);
   const auto& p = summary.at("p");
   const auto& s = summary.at("sigma");
-  std::printf("sphero-run: done: %lld steps, strain %.6g, %lld samples, %lld list builds, "
-              "%.1f s; p = %.6g +- %.2g, sigma = %.6g +- %.2g%s\n",
-              info.steps, info.strain, (long long)run->sampler().series().rows(),
-              info.list_builds, wall, p.value, p.error, s.value, s.error,
-              (p.converged && s.converged) ? "" : " (errors not converged: run longer)");
+  std::printf(
+      "sphero-run: done: %lld steps, strain %.6g, %lld samples, %lld list builds, "
+      "%.1f s; p = %.6g +- %.2g, sigma = %.6g +- %.2g%s\n",
+      info.steps, info.strain, (long long)run->sampler().series().rows(), info.list_builds, wall,
+      p.value, p.error, s.value, s.error,
+      (p.converged && s.converged) ? "" : " (errors not converged: run longer)");
   std::printf("sphero-run: result %s, final configuration %s\n", o.output.c_str(),
               o.final_config.c_str());
   return kExitOk;

@@ -1,11 +1,14 @@
 #include "sphero/app/signals.hpp"
 
 #include <csignal>
+#include <initializer_list>
 
 namespace sphero {
 namespace {
 volatile std::sig_atomic_t g_signal = 0;
-extern "C" void on_stop_signal(int sig) { g_signal = sig; }
+extern "C" void on_stop_signal(int sig) {
+  g_signal = sig;
+}
 }  // namespace
 
 void install_stop_signal_handlers() {
@@ -16,7 +19,11 @@ void install_stop_signal_handlers() {
   for (const int s : {SIGTERM, SIGUSR1, SIGINT}) sigaction(s, &sa, nullptr);
 }
 
-bool stop_requested() { return g_signal != 0; }
-int stop_signal() { return int(g_signal); }
+bool stop_requested() {
+  return g_signal != 0;
+}
+int stop_signal() {
+  return int(g_signal);
+}
 
 }  // namespace sphero

@@ -15,14 +15,16 @@ namespace {
 
 PetscErrorCode declare(TaskParams* p, char* seed, size_t seed_len) {
   PetscInt N = PetscInt(p->N), relax_steps = PetscInt(p->relax_max_steps);
+  PetscInt side_weight = p->side_weight, cap_bins = p->cap_bins, flat_bins = p->flat_bins,
+           theta_bins = p->theta_bins, block_samples = PetscInt(p->block_samples);
   PetscFunctionBeginUser;
   PetscOptionsBegin(PETSC_COMM_WORLD, nullptr, "Task: one (alpha, phi, gdot, seed) run", "sphero");
   PetscCall(PetscOptionsReal("-alpha", "Asphericity A/R of every particle (0: disks)", "", p->alpha,
                              &p->alpha, nullptr));
   PetscCall(PetscOptionsReal("-phi", "Packing fraction, sum of areas / L^2", "", p->phi, &p->phi,
                              nullptr));
-  PetscCall(PetscOptionsReal("-gdot", "Shear strain rate (units 1/t0)", "", p->gdot, &p->gdot,
-                             nullptr));
+  PetscCall(
+      PetscOptionsReal("-gdot", "Shear strain rate (units 1/t0)", "", p->gdot, &p->gdot, nullptr));
   PetscCall(PetscOptionsString("-seed", "Seed of the random initial placement (0 .. 2^53)", "",
                                seed, seed, seed_len, nullptr));
   PetscCall(PetscOptionsInt("-N", "Number of particles (even: half small, half big)", "", N, &N,
@@ -44,9 +46,26 @@ PetscErrorCode declare(TaskParams* p, char* seed, size_t seed_len) {
   PetscCall(PetscOptionsReal("-relax_target",
                              "Start-up relaxation: stop when every contact has r/d above this", "",
                              p->relax_target, &p->relax_target, nullptr));
-  PetscCall(PetscOptionsInt("-relax_max_steps", "Start-up relaxation: most steps", "",
-                            relax_steps, &relax_steps, nullptr));
+  PetscCall(PetscOptionsInt("-relax_max_steps", "Start-up relaxation: most steps", "", relax_steps,
+                            &relax_steps, nullptr));
+  PetscCall(PetscOptionsInt("-side_weight",
+                            "Weight of a side-to-side contact in the rattler rule (1 or 2)", "",
+                            side_weight, &side_weight, nullptr));
+  PetscCall(PetscOptionsInt("-cap_bins", "P(vartheta) bins on each cap (uniform in arc length)", "",
+                            cap_bins, &cap_bins, nullptr));
+  PetscCall(PetscOptionsInt("-flat_bins", "P(vartheta) bins on the flat side", "", flat_bins,
+                            &flat_bins, nullptr));
+  PetscCall(PetscOptionsInt("-theta_bins", "P(theta) bins of the spine orientation", "", theta_bins,
+                            &theta_bins, nullptr));
+  PetscCall(PetscOptionsInt("-block_samples",
+                            "Samples per block of the histograms (their error bars)", "",
+                            block_samples, &block_samples, nullptr));
   PetscOptionsEnd();
+  p->side_weight = int(side_weight);
+  p->cap_bins = int(cap_bins);
+  p->flat_bins = int(flat_bins);
+  p->theta_bins = int(theta_bins);
+  p->block_samples = block_samples;
   p->N = N;
   p->relax_max_steps = relax_steps;
   PetscFunctionReturn(0);

@@ -28,8 +28,8 @@ std::string provenance_isa() {
 }
 
 Provenance provenance() {
-  return {SPHERO_GIT_VERSION, SPHERO_VERSION, SPHERO_COMPILER, SPHERO_BUILD_TYPE,
-          SPHERO_BUILD_FLAGS, provenance_isa()};
+  return {SPHERO_GIT_VERSION, SPHERO_VERSION,     SPHERO_COMPILER,
+          SPHERO_BUILD_TYPE,  SPHERO_BUILD_FLAGS, provenance_isa()};
 }
 
 }  // namespace sphero

@@ -23,7 +23,8 @@ void compute_rates(const Configuration& c, const ForceResult& f, const Mobility&
   for (std::size_t i = 0; i < n; ++i) {
     out.vx[i] = gdot * c.y[i] + f.fx[i] * m.inv_area[i];
     out.vy[i] = f.fy[i] * m.inv_area[i];
-    out.w[i] = host_spin(gdot, m.anisotropy[i], c.ux[i], c.uy[i]) + f.tau[i] * m.inv_inertia_area[i];
+    out.w[i] =
+        host_spin(gdot, m.anisotropy[i], c.ux[i], c.uy[i]) + f.tau[i] * m.inv_inertia_area[i];
   }
 }
 

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <sstream>
 
 #include "sphero/core/error.hpp"
@@ -16,7 +18,8 @@ void rotate_all(const double* ux, const double* uy, const double* a, double* ox,
     constexpr double k6 = 1.0 / 6, k20 = 1.0 / 20, k42 = 1.0 / 42, k72 = 1.0 / 72;
     constexpr double k2 = 0.5, k12 = 1.0 / 12, k30 = 1.0 / 30, k56 = 1.0 / 56, k90 = 1.0 / 90;
     const double s = ai * (1 - a2 * k6 * (1 - a2 * k20 * (1 - a2 * k42 * (1 - a2 * k72))));
-    const double c = 1 - a2 * k2 * (1 - a2 * k12 * (1 - a2 * k30 * (1 - a2 * k56 * (1 - a2 * k90))));
+    const double c =
+        1 - a2 * k2 * (1 - a2 * k12 * (1 - a2 * k30 * (1 - a2 * k56 * (1 - a2 * k90))));
     const double x = c * ux[i] - s * uy[i], y = s * ux[i] + c * uy[i];
     const double fix = 0.5 * (3.0 - (x * x + y * y));
     ox[i] = x * fix;
@@ -61,7 +64,8 @@ DynamicState HeunIntegrator::state() const {
 
 bool HeunIntegrator::ensure_list(const Configuration& c, const std::vector<double>& dnx,
                                  const std::vector<double>& dny, double strain, int stage) {
-  // NaN anywhere makes the bound NaN and lands here too, where it is named.
+  // Guards the build against non-finite input. The bound does not see every NaN (it does not read
+  // positions, and its running maximum drops NaN): step() checks every stage as well.
   if (!nl_.needs_rebuild(c, dnx, dny, strain)) return false;
   for (std::size_t i = 0; i < c.size(); ++i) {
     if (!std::isfinite(c.x[i]) || !std::isfinite(c.y[i]) || !std::isfinite(c.ux[i]) ||
@@ -69,14 +73,56 @@ bool HeunIntegrator::ensure_list(const Configuration& c, const std::vector<doubl
       std::ostringstream m;
       m.precision(17);
       m << "integrator: non-finite state of particle " << i << " (x=" << c.x[i] << ", y=" << c.y[i]
-        << ", ux=" << c.ux[i] << ", uy=" << c.uy[i] << ") at step " << step_ << " (stage "
-        << stage << "), strain " << strain_;
+        << ", ux=" << c.ux[i] << ", uy=" << c.uy[i] << ") at step " << step_ << " (stage " << stage
+        << "), strain " << strain_;
       throw RunError(m.str(), step_, strain_);
     }
   }
   nl_.build(c, strain);
   return true;
 }
+
+namespace {
+
+// Non-finite detection inside the stage loops, on values already in registers: the sum of a
+// particle's new values is inf or NaN when any of them is (they are far below overflow), and a
+// double is inf or NaN exactly when its 11 exponent bits are all ones, so that (exponent + 1)
+// carries into bit 11. A few operations per particle, and the loops still vectorise.
+inline std::uint64_t exponent_carry(double v) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  return ((bits >> 52) & 0x7ff) + 1;
+}
+inline bool carried_nonfinite(std::uint64_t carry) {
+  return (carry & 0x800) != 0;
+}
+
+// Names the first particle with a non-finite state (c, dnx, dny) or, failing that, rate (k).
+[[noreturn]] void nonfinite_error(const Configuration& c, const std::vector<double>& dnx,
+                                  const std::vector<double>& dny, const Rates& k, int stage,
+                                  long long step, double strain) {
+  std::ostringstream m;
+  m.precision(17);
+  m << "integrator: ";
+  std::size_t i = 0;
+  auto fin = [](double v) { return std::isfinite(v); };
+  while (i < c.size() && fin(c.x[i]) && fin(c.y[i]) && fin(c.ux[i]) && fin(c.uy[i]) &&
+         fin(dnx[i]) && fin(dny[i]))
+    ++i;
+  if (i < c.size()) {
+    m << "non-finite state of particle " << i << " (x=" << c.x[i] << ", y=" << c.y[i]
+      << ", ux=" << c.ux[i] << ", uy=" << c.uy[i] << ")";
+  } else {
+    i = 0;
+    while (i < c.size() && fin(k.vx[i]) && fin(k.vy[i]) && fin(k.w[i])) ++i;
+    m << "non-finite rate of particle " << i;
+    if (i < c.size()) m << " (vx=" << k.vx[i] << ", vy=" << k.vy[i] << ", w=" << k.w[i] << ")";
+  }
+  m << " at step " << step << " (stage " << stage << "), strain " << strain;
+  throw RunError(m.str(), step, strain);
+}
+
+}  // namespace
 
 void HeunIntegrator::check_forces(const ForceResult& f, int stage) const {
   if (!f.crossed()) return;
@@ -105,13 +151,19 @@ void HeunIntegrator::step(StepObserver* obs) {
   // Predictor.
   pred_.box = cfg_.box;
   pred_.box.advance_strain(gdot * dt);
+  // The predictor inherits any non-finite value of the state or of the stage-1 rates: checked
+  // here, before anything is moved. (The rebuild bound does not see every NaN, and the force
+  // kernel spreads one to every neighbour, so it is named here by its source in the state.)
+  std::uint64_t carry = 0;
   for (std::size_t i = 0; i < n; ++i) {
     pred_.x[i] = cfg_.x[i] + dt * k1_.vx[i];
     pred_.y[i] = cfg_.y[i] + dt * k1_.vy[i];
     angle_[i] = dt * k1_.w[i];
     pdnx_[i] = dnx_[i] + dt * f1_.fx[i] * mob_.inv_area[i];
     pdny_[i] = dny_[i] + dt * f1_.fy[i] * mob_.inv_area[i];
+    carry |= exponent_carry(pred_.x[i] + pred_.y[i] + angle_[i] + pdnx_[i] + pdny_[i]);
   }
+  if (carried_nonfinite(carry)) nonfinite_error(cfg_, dnx_, dny_, k1_, 1, step_, strain_);
   rotate_all(cfg_.ux.data(), cfg_.uy.data(), angle_.data(), pred_.ux.data(), pred_.uy.data(), n);
   const double strain_pred = strain_ + gdot * dt;
   if (ensure_list(pred_, pdnx_, pdny_, strain_pred, 2)) {
@@ -136,7 +188,11 @@ void HeunIntegrator::step(StepObserver* obs) {
     angle_[i] = dth;
     dnx_[i] += h * (f1_.fx[i] + f2_.fx[i]) * mob_.inv_area[i];
     dny_[i] += h * (f1_.fy[i] + f2_.fy[i]) * mob_.inv_area[i];
+    carry |= exponent_carry(cfg_.x[i] + cfg_.y[i] + dth + dnx_[i] + dny_[i]);
   }
+  // A finite predictor can only give non-finite stage-2 rates through the force law itself; the
+  // run stops here (the state is then already part-updated), naming the particle.
+  if (carried_nonfinite(carry)) nonfinite_error(pred_, pdnx_, pdny_, k2_, 2, step_, strain_);
   rotate_all(cfg_.ux.data(), cfg_.uy.data(), angle_.data(), new_ux_.data(), new_uy_.data(), n);
   cfg_.ux.swap(new_ux_);
   cfg_.uy.swap(new_uy_);

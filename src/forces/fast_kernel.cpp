@@ -26,7 +26,9 @@ inline double round_fast(double v) {
   constexpr double kMagic = 6755399441055744.0;  // 1.5 * 2^52
   return (v + kMagic) - kMagic;
 }
-inline double clampd(double v, double lo, double hi) { return std::min(std::max(v, lo), hi); }
+inline double clampd(double v, double lo, double hi) {
+  return std::min(std::max(v, lo), hi);
+}
 
 struct LanesIn {
   alignas(64) double xi[kBlock], yi[kBlock], uxi[kBlock], uyi[kBlock], Ai[kBlock], Ri[kBlock];
@@ -84,7 +86,9 @@ void compute_lanes(const LanesIn* __restrict in, LanesOut* __restrict out, doubl
     q = b4 ? q4 : q, s = b4 ? s4 : s, t = b4 ? -Aj : t, wx = b4 ? w4x : wx, wy = b4 ? w4y : wy;
     const double r = std::sqrt(q);
     const bool valid = l.valid[k] != 0.0;
-    const bool cross = valid & (x_cross | (q == 0.0));
+    // Touching or collinear overlap to rounding (as closest_points: r <= crossing_distance).
+    const double tol = kCrossingTolerance * (1.0 + std::abs(dx) + std::abs(dy) + Ai + Aj);
+    const bool cross = valid & (x_cross | (r <= tol));
     const double dd = l.Ri[k] + l.Rj[k];
     const bool touching = valid & !cross & (r < dd);
     const double rs = touching ? r : 1.0;  // keeps the masked lanes finite

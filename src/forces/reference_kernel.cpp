@@ -1,6 +1,6 @@
 // Plain scalar kernel: the contact law pair by pair. Slow, obviously right.
-#include "sphero/forces/contact.hpp"
 #include "kernels.hpp"
+#include "sphero/forces/contact.hpp"
 
 namespace sphero::detail {
 

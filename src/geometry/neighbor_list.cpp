@@ -96,8 +96,10 @@ void NeighborList::build_pairs(const Configuration& c) {
     for (int dr = -1; dr <= 1; ++dr) {
       int row = row_i + dr;
       double xs = wx_[i];
-      if (row < 0) row += nc, xs += shear;        // images one box down sit at x - gamma L
-      else if (row >= nc) row -= nc, xs -= shear;  // images one box up sit at x + gamma L
+      if (row < 0)
+        row += nc, xs += shear;  // images one box down sit at x - gamma L
+      else if (row >= nc)
+        row -= nc, xs -= shear;  // images one box up sit at x + gamma L
       const int c_lo = int(std::floor((xs - rc_) / cw));
       const int c_hi = int(std::floor((xs + rc_) / cw));
       const int ncols = std::min(nc, c_hi - c_lo + 1);
@@ -134,16 +136,18 @@ bool NeighborList::needs_rebuild(const Configuration& c, const std::vector<doubl
   const double* ry = ref_.uy.data();
   for (std::size_t i = 0; i < n; ++i) {
     const double ex = ux[i] - rx[i], ey = uy[i] - ry[i];
-    const double m = std::sqrt(dnx[i] * dnx[i] + dny[i] * dny[i]) +
-                     c.A[i] * std::sqrt(ex * ex + ey * ey);
+    const double m =
+        std::sqrt(dnx[i] * dnx[i] + dny[i] * dny[i]) + c.A[i] * std::sqrt(ex * ex + ey * ey);
     motion_[i] = m == m ? m : INFINITY;  // NaN forces a rebuild, where it is reported
   }
   double m1 = 0, m2 = 0;  // the two largest m_i
   for (std::size_t i = 0; i < n; ++i) {
     const double m = motion_[i];
     if (m > m2) {
-      if (m > m1) m2 = m1, m1 = m;
-      else m2 = m;
+      if (m > m1)
+        m2 = m1, m1 = m;
+      else
+        m2 = m;
     }
   }
   const double dg = std::abs(strain - ref_.strain);

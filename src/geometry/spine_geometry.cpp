@@ -38,7 +38,10 @@ ClosestPoints closest_points(const SpinePair& p) {
   c.wx = p.dx + c.s * p.uix - c.t * p.ujx;
   c.wy = p.dy + c.s * p.uiy - c.t * p.ujy;
   c.r = std::sqrt(c.wx * c.wx + c.wy * c.wy);
-  if (c.r == 0) c.crossed = true;
+  if (c.r <= crossing_distance(p)) {  // touching or collinear overlap, to rounding
+    c.crossed = true;
+    c.r = c.wx = c.wy = 0;
+  }
   return c;
 }
 
@@ -72,6 +75,8 @@ Stretch overlap_on_i(const SpinePair& p) {
   return st;
 }
 
-Stretch overlap_on_j(const SpinePair& p) { return overlap_on_i(swapped(p)); }
+Stretch overlap_on_j(const SpinePair& p) {
+  return overlap_on_i(swapped(p));
+}
 
 }  // namespace sphero

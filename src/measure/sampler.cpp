@@ -41,15 +41,22 @@ void SampleSeries::load(const ArrayMap& in, const std::string& prefix) {
 }
 
 std::vector<std::string> Sampler::base_columns() {
-  return {"strain",  "pxx_el",  "pxy_el", "pyx_el", "pyy_el",        "pxx_dis",
-          "pxy_dis", "pyx_dis", "pyy_dis", "energy", "z_pairs",       "spin",
-          "cos2",    "sin2",    "deep_contacts",     "min_r_over_d"};
+  return {"strain",  "pxx_el",  "pxy_el",        "pyx_el",      "pyy_el",  "pxx_dis",
+          "pxy_dis", "pyx_dis", "pyy_dis",       "energy",      "z_pairs", "spin",
+          "cos2",    "sin2",    "deep_contacts", "min_r_over_d"};
 }
 
-Sampler::Sampler(const Mobility& m, double gdot)
-    : mob_(&m), gdot_(gdot), series_(base_columns()) {}
+std::vector<std::string> Sampler::columns() {
+  std::vector<std::string> c = base_columns();
+  for (const auto& n : ContactMeasurement::series_names()) c.push_back(n);
+  return c;
+}
 
-void Sampler::observe(const Configuration& c, const NeighborList& /*nl*/, const ForceResult& f,
+Sampler::Sampler(const Mobility& m, double gdot, double alpha,
+                 const ContactMeasurementOptions& opts)
+    : mob_(&m), gdot_(gdot), series_(columns()), contacts_(alpha, opts) {}
+
+void Sampler::observe(const Configuration& c, const NeighborList& nl, const ForceResult& f,
                       const Rates& r, double strain, long long /*step*/) {
   const StressSample s = sample_stress(c, f, r, *mob_, gdot_);
   const double n = double(c.size());
@@ -75,10 +82,19 @@ void Sampler::observe(const Configuration& c, const NeighborList& /*nl*/, const 
           s2 / n,
           double(f.deep_contacts),
           f.contacts > 0 ? f.min_r_over_d : std::numeric_limits<double>::quiet_NaN()};
+  contacts_.observe(c, nl, (long long)series_.rows());
+  const auto& extra = contacts_.series_values();
+  row_.insert(row_.end(), extra.begin(), extra.end());
   series_.append(row_);
 }
 
-void Sampler::save(ArrayMap& out) const { series_.save(out, "series/"); }
-void Sampler::load(const ArrayMap& in) { series_.load(in, "series/"); }
+void Sampler::save(ArrayMap& out) const {
+  series_.save(out, "series/");
+  contacts_.save(out);
+}
+void Sampler::load(const ArrayMap& in) {
+  series_.load(in, "series/");
+  contacts_.load(in);
+}
 
 }  // namespace sphero

@@ -42,6 +42,11 @@ void TaskParams::validate() const {
   if (!(relax_target >= 0 && relax_target < 1))
     refuse("relax_target", relax_target, "0 <= relax_target < 1");
   if (!(relax_max_steps >= 0)) refuse("relax_max_steps", double(relax_max_steps), ">= 0");
+  if (!(side_weight == 1 || side_weight == 2)) refuse("side_weight", side_weight, "1 or 2");
+  if (!(cap_bins >= 1 && cap_bins <= 100000)) refuse("cap_bins", cap_bins, "1 .. 100000");
+  if (!(flat_bins >= 1 && flat_bins <= 100000)) refuse("flat_bins", flat_bins, "1 .. 100000");
+  if (!(theta_bins >= 1 && theta_bins <= 100000)) refuse("theta_bins", theta_bins, "1 .. 100000");
+  if (!(block_samples >= 1)) refuse("block_samples", double(block_samples), ">= 1");
   if (seed > (1ULL << 53)) refuse("seed", double(seed), "0 <= seed <= 2^53");
   if (total_steps() > (1LL << 50)) refuse("strain", strain, "strain / (gdot dt) below 2^50 steps");
 }
@@ -63,8 +68,12 @@ void TaskParams::validate_box() const {
   throw Error(m.str());
 }
 
-long long TaskParams::total_steps() const { return steps_for(strain, gdot, dt); }
-long long TaskParams::transient_steps() const { return steps_for(transient, gdot, dt); }
+long long TaskParams::total_steps() const {
+  return steps_for(strain, gdot, dt);
+}
+long long TaskParams::transient_steps() const {
+  return steps_for(transient, gdot, dt);
+}
 long long TaskParams::sample_interval() const {
   return std::max(1LL, steps_for(sample_every, gdot, dt));
 }
@@ -83,7 +92,12 @@ ArrayMap TaskParams::to_map() const {
           {"skin", {skin}},
           {"relax_max_motion", {relax_max_motion}},
           {"relax_target", {relax_target}},
-          {"relax_max_steps", {double(relax_max_steps)}}};
+          {"relax_max_steps", {double(relax_max_steps)}},
+          {"side_weight", {double(side_weight)}},
+          {"cap_bins", {double(cap_bins)}},
+          {"flat_bins", {double(flat_bins)}},
+          {"theta_bins", {double(theta_bins)}},
+          {"block_samples", {double(block_samples)}}};
 }
 
 TaskParams TaskParams::from_map(const ArrayMap& m) {
@@ -108,6 +122,11 @@ TaskParams TaskParams::from_map(const ArrayMap& m) {
   p.relax_max_motion = get("relax_max_motion");
   p.relax_target = get("relax_target");
   p.relax_max_steps = (long long)get("relax_max_steps");
+  p.side_weight = int(get("side_weight"));
+  p.cap_bins = int(get("cap_bins"));
+  p.flat_bins = int(get("flat_bins"));
+  p.theta_bins = int(get("theta_bins"));
+  p.block_samples = (long long)get("block_samples");
   return p;
 }
 
@@ -116,10 +135,11 @@ std::string TaskParams::model_difference(const TaskParams& o) const {
   // Only the schedule's end may change between restarts (a run can be extended).
   for (const auto& [k, v] : a) {
     if (k == "strain") continue;
-    if (b.at(k) != v) {
+    if (b.count(k) == 0 || b.at(k) != v) {
       std::ostringstream m;
       m.precision(17);
-      m << "-" << k << " is " << b.at(k)[0] << " but the saved run has " << v[0];
+      m << "-" << k << " is " << (b.count(k) ? b.at(k)[0] : 0.0) << " but the saved run has "
+        << v[0];
       return m.str();
     }
   }

@@ -13,6 +13,16 @@ IntegratorParams integrator_params(const TaskParams& p) {
   return ip;
 }
 
+ContactMeasurementOptions contact_options(const TaskParams& p) {
+  ContactMeasurementOptions o;
+  o.side_weight = p.side_weight;
+  o.cap_bins = p.cap_bins;
+  o.flat_bins = p.flat_bins;
+  o.theta_bins = p.theta_bins;
+  o.block_samples = std::size_t(p.block_samples);
+  return o;
+}
+
 namespace {
 RelaxParams relax_params(const TaskParams& p) {
   RelaxParams r;
@@ -45,13 +55,13 @@ TaskRun::TaskRun(const TaskParams& p, const Configuration& c) : p_(p) {
 void TaskRun::start(Configuration c) {
   relax_ = startup_relaxation(c, relax_params(p_));
   integ_ = std::make_unique<HeunIntegrator>(integrator_params(p_), c);
-  sampler_ = std::make_unique<Sampler>(integ_->mobility(), p_.gdot);
+  sampler_ = std::make_unique<Sampler>(integ_->mobility(), p_.gdot, p_.alpha, contact_options(p_));
 }
 
 TaskRun::TaskRun(const TaskParams& p, const RunState& s) : p_(p), relax_(s.relax) {
   p_.validate();
   integ_ = std::make_unique<HeunIntegrator>(integrator_params(p_), s.dyn);
-  sampler_ = std::make_unique<Sampler>(integ_->mobility(), p_.gdot);
+  sampler_ = std::make_unique<Sampler>(integ_->mobility(), p_.gdot, p_.alpha, contact_options(p_));
   sampler_->load(s.measurements);
 }
 

@@ -25,10 +25,10 @@ struct IntegratorParams {
 // Everything that exact continuation needs (besides the parameters).
 struct DynamicState {
   Configuration config;
-  double strain = 0;   // total strain, kept apart from the wrapped box.gamma
+  double strain = 0;  // total strain, kept apart from the wrapped box.gamma
   long long step = 0;
-  std::vector<double> dnx, dny;        // non-affine displacement since the last list build
-  NeighborList::Reference list_ref;    // what the current list was built from
+  std::vector<double> dnx, dny;      // non-affine displacement since the last list build
+  NeighborList::Reference list_ref;  // what the current list was built from
 };
 
 // Sees the configuration a step starts from, with the forces and rates that step uses.

@@ -31,8 +31,8 @@ Configuration random_placement(const PlacementParams& p);
 
 struct RelaxParams {
   double dt = 0.02;
-  double max_motion = 0.01;       // cap on a particle's motion per step (units of 2 R_small)
-  double target_r_over_d = 0.5;   // stop when every touching pair has r >= this * d
+  double max_motion = 0.01;      // cap on a particle's motion per step (units of 2 R_small)
+  double target_r_over_d = 0.5;  // stop when every touching pair has r >= this * d
   long long max_steps = 200000;
   double skin = 0.3;
 };

@@ -19,9 +19,12 @@ namespace sphero {
 enum class ContactType : std::uint8_t { TipToTip = 0, TipToSide = 1, SideToSide = 2 };
 inline const char* to_string(ContactType t) {
   switch (t) {
-    case ContactType::TipToTip: return "tip-to-tip";
-    case ContactType::TipToSide: return "tip-to-side";
-    case ContactType::SideToSide: return "side-to-side";
+    case ContactType::TipToTip:
+      return "tip-to-tip";
+    case ContactType::TipToSide:
+      return "tip-to-side";
+    case ContactType::SideToSide:
+      return "side-to-side";
   }
   return "?";
 }
@@ -29,16 +32,16 @@ inline const char* to_string(ContactType t) {
 inline constexpr double kParallelSin = 1e-8;
 
 struct Contact {
-  double r = 0, d = 0;       // spine distance and R_i + R_j
-  double nx = 0, ny = 0;     // unit normal from j towards i
-  double s = 0, t = 0;       // force points P_i = r_i + s u_i, P_j = r_j + t u_j
-  double fx = 0, fy = 0;     // force on i
+  double r = 0, d = 0;    // spine distance and R_i + R_j
+  double nx = 0, ny = 0;  // unit normal from j towards i
+  double s = 0, t = 0;    // force points P_i = r_i + s u_i, P_j = r_j + t u_j
+  double fx = 0, fy = 0;  // force on i
   double torque_i = 0, torque_j = 0;
   double energy = 0;
   double arm_ix = 0, arm_iy = 0;  // s_ij = c - r_i
   double arm_jx = 0, arm_jy = 0;  // s_ji = c - r_j (image of j)
   ContactType type = ContactType::TipToTip;
-  Stretch on_i, on_j;             // side-to-side: the overlapping stretches of the flat sides
+  Stretch on_i, on_j;  // side-to-side: the overlapping stretches of the flat sides
   bool parallel_midpoint = false;
   // Closest point strictly inside the spine (not at an end): the surface point is on a flat side.
   bool on_flat_i = false, on_flat_j = false;

@@ -18,12 +18,13 @@ enum class KernelKind { Reference, Fast };
 struct ForceResult {
   std::vector<double> fx, fy, tau;  // elastic force and torque on each particle
   // Filled only when extras are requested:
-  double energy = 0;                       // total elastic energy sum (1/2)(1 - r/d)^2
+  double energy = 0;                          // total elastic energy sum (1/2)(1 - r/d)^2
   double wxx = 0, wxy = 0, wyx = 0, wyy = 0;  // W = sum_pairs (r_i - r_j) (x) F_ij; p_el = W / L^2
-  long long contacts = 0;                  // touching pairs
-  long long deep_contacts = 0;             // pairs with r < 0.05 d (the barrier is finite)
+  long long contacts = 0;                     // touching pairs
+  long long deep_contacts = 0;                // pairs with r < 0.05 d (the barrier is finite)
   double min_r_over_d = std::numeric_limits<double>::infinity();
-  std::vector<double> min_gap;  // per particle: smallest spine distance r of its contacts (inf: none)
+  std::vector<double>
+      min_gap;  // per particle: smallest spine distance r of its contacts (inf: none)
   // A crossing of spines: the first offending pair (i < j), or -1.
   std::int32_t crossed_i = -1, crossed_j = -1;
 

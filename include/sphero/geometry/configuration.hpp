@@ -13,10 +13,10 @@ namespace sphero {
 
 struct Configuration {
   Box box;
-  std::vector<double> x, y;      // centre of mass; y from the box centre
-  std::vector<double> ux, uy;    // unit spine direction
-  std::vector<double> theta;     // unwrapped orientation angle
-  std::vector<double> R, A;      // cap radius and spine half-length
+  std::vector<double> x, y;    // centre of mass; y from the box centre
+  std::vector<double> ux, uy;  // unit spine direction
+  std::vector<double> theta;   // unwrapped orientation angle
+  std::vector<double> R, A;    // cap radius and spine half-length
 
   std::size_t size() const { return x.size(); }
   Shape shape(std::size_t i) const { return {R[i], A[i]}; }

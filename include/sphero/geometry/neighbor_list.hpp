@@ -23,8 +23,8 @@ class NeighborList {
   struct Reference {
     std::vector<double> x, y, ux, uy;
     double L = 0, gamma = 0;
-    double strain = 0;         // total strain at the build
-    long long builds = 0;      // number of builds so far (provenance, rebuild statistics)
+    double strain = 0;     // total strain at the build
+    long long builds = 0;  // number of builds so far (provenance, rebuild statistics)
   };
 
   explicit NeighborList(double skin = 0.3) : skin_(skin) {}

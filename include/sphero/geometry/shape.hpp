@@ -39,9 +39,13 @@ inline double isolated_orientation_density(double e, double theta) {
   return std::sqrt(1 - e * e) / (kPi * (1 - e * std::cos(2 * theta)));
 }
 // Mean spin <dtheta/dt> / gdot = -sqrt(1 - e^2) / 2.
-inline double isolated_mean_spin(double e) { return -0.5 * std::sqrt(1 - e * e); }
+inline double isolated_mean_spin(double e) {
+  return -0.5 * std::sqrt(1 - e * e);
+}
 // Strain for half a turn: 2 pi / sqrt(1 - e^2).
-inline double isolated_half_turn_strain(double e) { return 2 * kPi / std::sqrt(1 - e * e); }
+inline double isolated_half_turn_strain(double e) {
+  return 2 * kPi / std::sqrt(1 - e * e);
+}
 // Nematic order of the isolated density: S2 = (1 - sqrt(1 - e^2)) / e (0 for a disk).
 inline double isolated_nematic_order(double e) {
   return e > 0 ? (1 - std::sqrt(1 - e * e)) / e : 0.0;

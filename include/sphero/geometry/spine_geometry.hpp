@@ -6,6 +6,8 @@
 // Conventions: spine i is r_i + s u_i, s in [-A_i, A_i]; spine j is r_j + t u_j. Everything is
 // relative to r_j (already the nearest image): d = r_i - r_j.
 
+#include <cmath>
+
 namespace sphero {
 
 struct SpinePair {
@@ -16,20 +18,33 @@ struct SpinePair {
 };
 
 struct ClosestPoints {
-  double r = 0;      // shortest spine-spine distance (0 when the spines cross)
-  double s = 0;      // P_i = r_i + s u_i
-  double t = 0;      // P_j = r_j + t u_j
-  double wx = 0;     // P_i - P_j
+  double r = 0;   // shortest spine-spine distance (0 when the spines cross)
+  double s = 0;   // P_i = r_i + s u_i
+  double t = 0;   // P_j = r_j + t u_j
+  double wx = 0;  // P_i - P_j
   double wy = 0;
-  bool crossed = false;  // the spines intersect (X-shaped, T-shaped, collinear overlap, r == 0)
+  bool crossed = false;  // the spines intersect (X-shaped, T-shaped, collinear overlap, r ~ 0)
 };
+
+// Spines closer than kCrossingTolerance times the pair's length scale 1 + |dx| + |dy| + A_i + A_j
+// touch to numerical accuracy and count as crossed. Touching (T-shaped, end to end) and collinear
+// overlaps give a four-candidate distance that is zero only in exact arithmetic: after rounding it
+// is ~1e-16 of the length scale, never exactly 0 at a generic orientation, and its direction
+// (the contact normal) is noise. The 1 (the unit of length, 2 R_small) covers disks, whose d itself
+// carries the rounding of the positions (~1e-16 L): coincident disks moved to a Lees-Edwards image
+// end up ~1e-15 apart. 1e-12 is thousands of ulp of the length scale, far above that rounding and
+// far below any physical gap (a contact this deep has r/d ~ 1e-12).
+inline constexpr double kCrossingTolerance = 1e-12;
+inline double crossing_distance(const SpinePair& p) {
+  return kCrossingTolerance * (1.0 + std::abs(p.dx) + std::abs(p.dy) + p.Ai + p.Aj);
+}
 
 // In 2D, for spines that do not cross, the shortest distance is the smallest of the four
 // endpoint-to-segment distances. The crossing test comes first: that formula returns a
 // spurious positive distance for an X-shaped crossing. The spines properly cross exactly when
 // |u_j x d| < A_i |u_i x u_j| and |u_i x d| < A_j |u_i x u_j| (opposite orientation signs of the
 // two ends of each spine relative to the other's line); touching and collinear overlaps give a
-// four-candidate distance of 0 and are caught by r == 0.
+// four-candidate distance of 0 up to rounding and are caught by r <= crossing_distance(p).
 ClosestPoints closest_points(const SpinePair& p);
 
 // Distance from point (px, py) (relative to the centre of a spine with direction (ux, uy) and

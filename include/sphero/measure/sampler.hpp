@@ -7,6 +7,7 @@
 
 #include "sphero/core/array_map.hpp"
 #include "sphero/dynamics/heun_integrator.hpp"
+#include "sphero/measure/contact_measurement.hpp"
 
 namespace sphero {
 
@@ -36,20 +37,26 @@ class Sampler : public StepObserver {
   //   energy (elastic energy per particle); z_pairs (2 x touching pairs / N);
   //   spin (<dtheta/dt>/gdot over particles); cos2, sin2 (<cos 2theta>, <sin 2theta>);
   //   deep_contacts (pairs with r < 0.05 d); min_r_over_d (smallest r/d of touching pairs).
+  // followed by ContactMeasurement::series_names() (Z, rattlers, contact types, S2, ...).
   static std::vector<std::string> base_columns();
+  static std::vector<std::string> columns();
 
-  Sampler(const Mobility& m, double gdot);
-  void observe(const Configuration& c, const NeighborList& nl, const ForceResult& f,
-               const Rates& r, double strain, long long step) override;
+  Sampler(const Mobility& m, double gdot, double alpha, const ContactMeasurementOptions& opts);
+  void observe(const Configuration& c, const NeighborList& nl, const ForceResult& f, const Rates& r,
+               double strain, long long step) override;
 
   const SampleSeries& series() const { return series_; }
+  const ContactMeasurement& contacts() const { return contacts_; }
   void save(ArrayMap& out) const;
   void load(const ArrayMap& in);
+  // Final estimates of the histogram-type measurements (P(vartheta), C_m, P(theta), ...).
+  void results(ArrayMap& out) const { contacts_.results(out); }
 
  private:
   const Mobility* mob_;
   double gdot_;
   SampleSeries series_;
+  ContactMeasurement contacts_;
   std::vector<double> row_;
 };
 

@@ -48,5 +48,6 @@ class TaskRun {
 };
 
 IntegratorParams integrator_params(const TaskParams& p);
+ContactMeasurementOptions contact_options(const TaskParams& p);
 
 }  // namespace sphero

@@ -1,0 +1,201 @@
+#include "sphero/measure/contact_analysis.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "sphero/core/error.hpp"
+#include "sphero/geometry/shape.hpp"
+
+namespace sphero {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kHalfPi = 0.5 * kPi;
+
+}  // namespace
+
+void ContactAnalysisOptions::validate() const {
+  if (side_weight != 1 && side_weight != 2)
+    throw Error("contact analysis: side_weight must be 1 or 2, got " + std::to_string(side_weight));
+}
+
+ContactEnd contact_end(double sp, double ox, double oy, double ux, double uy, double R, double A,
+                       bool side_to_side, bool on_flat, const Stretch& stretch) {
+  ContactEnd e;
+  double oa = ox * ux + oy * uy;   // offset S - P along e = u
+  double ob = -ox * uy + oy * ux;  // and along e_perp = (-uy, ux)
+  const double sa = sp + oa, sb = ob;
+  double v = std::atan2(sb, sa);
+  if (v < 0) v += kPi;
+  if (v >= kPi) v -= kPi;
+  e.vartheta = v;
+
+  const double alpha = R > 0 ? A / R : 0.0, c0 = kHalfPi + alpha, H = kPi + 2 * alpha;
+  const int side = ob >= 0 ? 1 : -1;
+  if (on_flat) {
+    // Upper side (x, R): lambda = pi/2 + alpha - x/R; the lower side folds onto the upper at -x.
+    e.arc = std::clamp(c0 - side * sp / R, kHalfPi, kHalfPi + 2 * alpha);
+  } else {
+    // On a cap: fold the lower half onto the upper (point reflection: the other end, -o).
+    double s = sp;
+    if (sb < 0 || (sb == 0 && sa < 0)) s = -s, oa = -oa, ob = -ob;
+    const double phi = std::atan2(ob, oa);  // angle about the cap centre, [0, pi] after folding
+    double lam;
+    if (!(A > 0)) {
+      lam = phi;  // disk: lambda = vartheta
+    } else if (s > 0) {
+      lam = std::min(phi, kHalfPi);
+    } else {
+      lam = std::max(phi, kHalfPi) + 2 * alpha;
+    }
+    e.arc = (lam > 0 && lam < H) ? lam : 0.0;
+  }
+  e.arc_lo = e.arc_hi = e.arc;
+  if (on_flat) e.flat_side = side;
+  if (side_to_side) {
+    // Spread over the stretch of the flat side facing the other particle.
+    e.flat_side = side;
+    const double lo = stretch.empty() ? std::clamp(sp, -A, A) : stretch.lo;
+    const double hi = stretch.empty() ? lo : stretch.hi;
+    e.arc_lo = side > 0 ? c0 - hi / R : c0 + lo / R;
+    e.arc_hi = side > 0 ? c0 - lo / R : c0 + hi / R;
+  }
+  return e;
+}
+
+double ContactSample::weighted_contacts() const {
+  double w = 0;
+  for (const ContactRecord& r : contacts) w += r.z_weight();
+  return w;
+}
+
+double ContactSample::z() const {
+  return num_particles > 0 ? 2 * weighted_contacts() / double(num_particles) : kNaN;
+}
+
+double ContactSample::z_without_rattlers() const {
+  const std::size_t kept = num_particles - num_rattlers;
+  return kept > 0 ? 2 * weighted_contacts_kept / double(kept) : kNaN;
+}
+
+double ContactSample::rattler_fraction() const {
+  return num_particles > 0 ? double(num_rattlers) / double(num_particles) : kNaN;
+}
+
+double ContactSample::type_fraction(ContactType t) const {
+  const double ss = 2.0 * double(by_type[std::size_t(ContactType::SideToSide)]);
+  const double total = ss + double(by_type[std::size_t(ContactType::TipToSide)]) +
+                       double(by_type[std::size_t(ContactType::TipToTip)]);
+  if (!types_defined || !(total > 0)) return kNaN;
+  return (t == ContactType::SideToSide ? ss : double(by_type[std::size_t(t)])) / total;
+}
+
+ContactSample analyze_contacts(const Configuration& c, const std::vector<std::int32_t>& first,
+                               const std::vector<std::int32_t>& second,
+                               const ContactAnalysisOptions& options) {
+  options.validate();
+  if (first.size() != second.size()) throw Error("contact analysis: pair lists differ in length");
+  ContactSample s;
+  s.num_particles = c.size();
+  s.types_defined = c.size() > 0;
+  for (std::size_t p = 0; p < c.size(); ++p) s.types_defined = s.types_defined && c.A[p] > 0;
+  for (std::size_t k = 0; k < first.size(); ++k) {
+    const std::size_t i = std::size_t(first[k]), j = std::size_t(second[k]);
+    if (i >= c.size() || j >= c.size() || i == j)
+      throw Error("contact analysis: bad pair (" + std::to_string(i) + ", " + std::to_string(j) +
+                  ")");
+    double dx = c.x[i] - c.x[j], dy = c.y[i] - c.y[j];
+    c.box.nearest_image(dx, dy);
+    const SpinePair pair{dx, dy, c.ux[i], c.uy[i], c.ux[j], c.uy[j], c.A[i], c.A[j]};
+    ContactRecord r;
+    const ContactStatus st = evaluate_contact(pair, c.R[i], c.R[j], r.law);
+    if (st == ContactStatus::Crossed)
+      throw Error("contact analysis: the spines of particles " + std::to_string(i) + " and " +
+                  std::to_string(j) + " cross");
+    if (st == ContactStatus::Apart) continue;
+    r.i = std::int32_t(i);
+    r.j = std::int32_t(j);
+    r.force = std::hypot(r.law.fx, r.law.fy);
+    const bool ss = r.law.type == ContactType::SideToSide;
+    r.at_i = contact_end(r.law.s, -c.R[i] * r.law.nx, -c.R[i] * r.law.ny, c.ux[i], c.uy[i], c.R[i],
+                         c.A[i], ss, r.law.on_flat_i, r.law.on_i);
+    r.at_j = contact_end(r.law.t, c.R[j] * r.law.nx, c.R[j] * r.law.ny, c.ux[j], c.uy[j], c.R[j],
+                         c.A[j], ss, r.law.on_flat_j, r.law.on_j);
+    ++s.by_type[std::size_t(r.law.type)];
+    if (ss && r.law.d - r.law.r > 2 * std::min(c.A[i], c.A[j])) ++s.wide_side_to_side;
+    s.contacts.push_back(r);
+  }
+  find_rattlers(s, options.side_weight);
+  return s;
+}
+
+ContactSample analyze_contacts(const Configuration& c, const NeighborList& nl,
+                               const ContactAnalysisOptions& options) {
+  return analyze_contacts(c, nl.first(), nl.second(), options);
+}
+
+void find_rattlers(ContactSample& s, int side_weight) {
+  const std::size_t n = s.num_particles, nc = s.contacts.size();
+  std::vector<int> count(n, 0), upper(n, 0), lower(n, 0);
+  std::vector<std::size_t> start(n + 1, 0);
+  for (const ContactRecord& r : s.contacts)
+    ++start[std::size_t(r.i) + 1], ++start[std::size_t(r.j) + 1];
+  for (std::size_t p = 0; p < n; ++p) start[p + 1] += start[p];
+  std::vector<std::size_t> adj(2 * nc), fill(start.begin(), start.end() - 1);
+  const auto weight = [&](const ContactRecord& r) {
+    return r.law.type == ContactType::SideToSide ? side_weight : 1;
+  };
+  const auto tally = [&](std::size_t p, const ContactEnd& e, int sign) {
+    if (e.flat_side > 0) upper[p] += sign;
+    if (e.flat_side < 0) lower[p] += sign;
+  };
+  for (std::size_t k = 0; k < nc; ++k) {
+    const ContactRecord& r = s.contacts[k];
+    const std::size_t i = std::size_t(r.i), j = std::size_t(r.j);
+    adj[fill[i]++] = k;
+    adj[fill[j]++] = k;
+    count[i] += weight(r);
+    count[j] += weight(r);
+    tally(i, r.at_i, 1);
+    tally(j, r.at_j, 1);
+  }
+  const auto is_rattler = [&](std::size_t p) {
+    return count[p] < 3 && !(upper[p] > 0 && lower[p] > 0);
+  };
+
+  s.removal_round.assign(n, 0);
+  std::vector<std::size_t> current, next;
+  for (std::size_t p = 0; p < n; ++p)
+    if (is_rattler(p)) s.removal_round[p] = 1, current.push_back(p);
+  int round = 0;
+  while (!current.empty()) {
+    ++round;
+    next.clear();
+    for (const std::size_t p : current) {
+      for (std::size_t a = start[p]; a < start[p + 1]; ++a) {
+        const ContactRecord& r = s.contacts[adj[a]];
+        const bool p_is_i = std::size_t(r.i) == p;
+        const std::size_t q = std::size_t(p_is_i ? r.j : r.i);
+        if (s.removal_round[q] != 0) continue;  // already going
+        count[q] -= weight(r);
+        tally(q, p_is_i ? r.at_j : r.at_i, -1);
+        if (is_rattler(q)) s.removal_round[q] = round + 1, next.push_back(q);
+      }
+    }
+    current.swap(next);
+  }
+  s.rounds = round;
+  s.rattler.assign(n, 0);
+  s.num_rattlers = 0;
+  for (std::size_t p = 0; p < n; ++p)
+    if (s.removal_round[p] != 0) s.rattler[p] = 1, ++s.num_rattlers;
+  s.weighted_contacts_kept = 0;
+  for (const ContactRecord& r : s.contacts)
+    if (!s.rattler[std::size_t(r.i)] && !s.rattler[std::size_t(r.j)])
+      s.weighted_contacts_kept += r.z_weight();
+}
+
+}  // namespace sphero

@@ -1,0 +1,178 @@
+#include "sphero/measure/orientation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <limits>
+
+#include "sphero/core/error.hpp"
+#include "sphero/geometry/shape.hpp"
+#include "sphero/stats/jackknife.hpp"
+
+namespace sphero {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// theta mod pi into [-pi/2, pi/2).
+double fold_half(double t) {
+  t = std::remainder(t, kPi);  // [-pi/2, pi/2]
+  return t >= 0.5 * kPi ? t - kPi : t;
+}
+
+// arg / 2 mapped into [-pi/2, pi/2); NaN when z = 0.
+double director(std::complex<double> z) {
+  if (z == 0.0) return kNaN;
+  return fold_half(0.5 * std::arg(z));
+}
+
+}  // namespace
+
+NematicOrder nematic_order(const Configuration& c) {
+  const std::size_t n = c.size();
+  if (n == 0) return {kNaN, kNaN};
+  double sc = 0, ss = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double ux = c.ux[i], uy = c.uy[i], q = ux * ux + uy * uy;
+    sc += (ux * ux - uy * uy) / q;
+    ss += 2 * ux * uy / q;
+  }
+  const std::complex<double> z(sc / double(n), ss / double(n));
+  return {std::abs(z), director(z)};
+}
+
+OrientationHistogram::OrientationHistogram(int bins, std::size_t block_samples)
+    : nb_(bins), block_samples_(block_samples) {
+  if (bins < 1) throw Error("orientation: need at least one bin, got " + std::to_string(bins));
+  if (block_samples == 0) throw Error("orientation: block_samples must be >= 1");
+  current_.assign(width(), 0.0);
+}
+
+std::vector<double> OrientationHistogram::edges() const {
+  std::vector<double> e(std::size_t(nb_) + 1);
+  for (int k = 0; k <= nb_; ++k) e[std::size_t(k)] = -0.5 * kPi + kPi * k / nb_;
+  return e;
+}
+
+void OrientationHistogram::begin_sample(long long sample) {
+  if (sample <= last_sample_)
+    throw Error("orientation: sample numbers must increase, got " + std::to_string(sample) +
+                " after " + std::to_string(last_sample_));
+  const long long block = sample / (long long)block_samples_;
+  if (current_block_ >= 0 && block != current_block_) {
+    rows_.insert(rows_.end(), current_.begin(), current_.end());
+    row_blocks_.push_back(double(current_block_));
+    std::fill(current_.begin(), current_.end(), 0.0);
+  }
+  current_block_ = block;
+  last_sample_ = sample;
+  current_[width() - 1] += 1;
+}
+
+void OrientationHistogram::add_unit(double c2, double s2, double theta) {
+  if (current_block_ < 0) throw Error("orientation: an angle added before begin_sample");
+  const double t = fold_half(theta);
+  const int k = std::clamp(int(std::floor((t + 0.5 * kPi) / kPi * nb_)), 0, nb_ - 1);
+  current_[std::size_t(k)] += 1;
+  current_[std::size_t(nb_)] += c2;
+  current_[std::size_t(nb_) + 1] += s2;
+  current_[std::size_t(nb_) + 2] += 1;
+}
+
+void OrientationHistogram::add(double ux, double uy) {
+  const double q = ux * ux + uy * uy;
+  add_unit((ux * ux - uy * uy) / q, 2 * ux * uy / q, std::atan2(uy, ux));
+}
+
+void OrientationHistogram::add_angle(double theta) {
+  add_unit(std::cos(2 * theta), std::sin(2 * theta), theta);
+}
+
+void OrientationHistogram::add_sample(long long sample, const Configuration& c) {
+  begin_sample(sample);
+  for (std::size_t i = 0; i < c.size(); ++i) add(c.ux[i], c.uy[i]);
+}
+
+// [P_0 .. P_{nb-1}, S2, theta2] from summed (or averaged) row entries; theta2 unwrapped to within
+// pi/2 of ref when given.
+std::vector<double> OrientationHistogram::evaluate(const std::vector<double>& s,
+                                                   const std::vector<double>& ref) const {
+  const std::size_t nb = std::size_t(nb_);
+  std::vector<double> out(nb + 2, kNaN);
+  const double n = s[nb + 2];
+  if (!(n > 0)) return out;
+  const double dtheta = kPi / nb_;
+  for (std::size_t k = 0; k < nb; ++k) out[k] = s[k] / (n * dtheta);
+  const std::complex<double> z(s[nb] / n, s[nb + 1] / n);
+  out[nb] = std::abs(z);
+  out[nb + 1] = director(z);
+  if (!ref.empty()) out[nb + 1] = ref[nb + 1] + std::remainder(out[nb + 1] - ref[nb + 1], kPi);
+  return out;
+}
+
+OrientationResult OrientationHistogram::result() const {
+  const std::size_t w = width(), nrows = row_blocks_.size(), nb = std::size_t(nb_);
+  std::vector<double> sums(current_);
+  for (std::size_t r = 0; r < nrows; ++r)
+    for (std::size_t c = 0; c < w; ++c) sums[c] += rows_[r * w + c];
+  const std::vector<double> value = evaluate(sums, {});
+
+  std::vector<const double*> complete;
+  for (std::size_t r = 0; r < nrows; ++r)
+    if (rows_[r * w + w - 1] == double(block_samples_)) complete.push_back(&rows_[r * w]);
+  if (current_[w - 1] == double(block_samples_)) complete.push_back(current_.data());
+  std::vector<double> error(value.size(), kNaN);
+  if (complete.size() >= 2) {
+    std::vector<std::vector<double>> cols(w, std::vector<double>(complete.size()));
+    for (std::size_t r = 0; r < complete.size(); ++r)
+      for (std::size_t c = 0; c < w; ++c) cols[c][r] = complete[r][c];
+    const std::vector<SeriesView> series(cols.begin(), cols.end());
+    error = jackknife_multi(series, NumBlocks{complete.size()}, [&](const std::vector<double>& m) {
+              return evaluate(m, value);
+            }).error;
+  }
+  OrientationResult res;
+  res.P.assign(value.begin(), value.begin() + long(nb));
+  res.P_error.assign(error.begin(), error.begin() + long(nb));
+  res.S2 = value[nb];
+  res.S2_error = error[nb];
+  res.theta2 = value[nb + 1];
+  res.theta2_error = error[nb + 1];
+  res.count = sums[nb + 2];
+  res.blocks = complete.size();
+  return res;
+}
+
+void OrientationHistogram::save(ArrayMap& out, const std::string& prefix) const {
+  out[prefix + "config"] = {double(nb_), double(block_samples_)};
+  out[prefix + "edges"] = edges();
+  out[prefix + "state"] = {double(last_sample_), double(current_block_)};
+  out[prefix + "current"] = current_;
+  out[prefix + "rows"] = rows_;
+  out[prefix + "row_blocks"] = row_blocks_;
+}
+
+void OrientationHistogram::load(const ArrayMap& in, const std::string& prefix) {
+  const auto get = [&](const std::string& name) -> const std::vector<double>& {
+    const auto it = in.find(prefix + name);
+    if (it == in.end()) throw Error("orientation: saved state lacks '" + prefix + name + "'");
+    return it->second;
+  };
+  if (get("config") != std::vector<double>{double(nb_), double(block_samples_)})
+    throw Error("orientation: saved state '" + prefix +
+                "' has another binning (bins, block_samples) than this run");
+  const std::vector<double>& state = get("state");
+  const std::vector<double>& current = get("current");
+  const std::vector<double>& rows = get("rows");
+  const std::vector<double>& blocks = get("row_blocks");
+  if (state.size() != 2 || current.size() != width() || rows.size() != blocks.size() * width())
+    throw Error("orientation: saved state '" + prefix + "' has inconsistent sizes");
+  last_sample_ = (long long)state[0];
+  current_block_ = (long long)state[1];
+  current_ = current;
+  rows_ = rows;
+  row_blocks_ = blocks;
+}
+
+}  // namespace sphero

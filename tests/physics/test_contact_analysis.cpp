@@ -1,0 +1,503 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "sphero/core/error.hpp"
+#include "sphero/geometry/shape.hpp"
+#include "sphero/measure/contact_analysis.hpp"
+#include "sphero/measure/contact_location.hpp"
+#include "sphero/measure/contact_measurement.hpp"
+
+namespace sphero {
+namespace {
+
+struct Body {
+  double x, y, theta, R, A;
+};
+
+Configuration make_config(const std::vector<Body>& bodies, double L, double gamma = 0) {
+  Configuration c;
+  c.resize(bodies.size());
+  c.box.L = L;
+  c.box.gamma = gamma;
+  for (std::size_t k = 0; k < bodies.size(); ++k) {
+    c.x[k] = bodies[k].x;
+    c.y[k] = bodies[k].y;
+    c.R[k] = bodies[k].R;
+    c.A[k] = bodies[k].A;
+    c.set_angle(k, bodies[k].theta);
+  }
+  return c;
+}
+
+void all_pairs(std::size_t n, std::vector<std::int32_t>& first, std::vector<std::int32_t>& second) {
+  first.clear();
+  second.clear();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j)
+      first.push_back(std::int32_t(i)), second.push_back(std::int32_t(j));
+}
+
+ContactSample analyze(const Configuration& c, int side_weight = 2) {
+  std::vector<std::int32_t> f, s;
+  all_pairs(c.size(), f, s);
+  return analyze_contacts(c, f, s, ContactAnalysisOptions{side_weight});
+}
+
+// Distance of two angles modulo pi.
+double mod_pi_distance(double a, double b) {
+  return std::abs(std::remainder(a - b, kPi));
+}
+
+// Polar angle of a lab-frame offset (dx, dy) from a particle centre, in the frame of a spine at
+// angle theta, folded into [0, pi): written out independently of the code under test.
+double body_angle(double dx, double dy, double theta) {
+  const double a = dx * std::cos(theta) + dy * std::sin(theta);
+  const double b = -dx * std::sin(theta) + dy * std::cos(theta);
+  double v = std::atan2(b, a);
+  if (v < 0) v += kPi;
+  return v >= kPi ? v - kPi : v;
+}
+
+TEST(ContactAnalysis, TipToTipPairHasEndForcePointsAndAnglesOnBothParticles) {
+  // i horizontal at the origin (alpha = 2); j vertical, its lower end up and right of i's right
+  // end: the closest points are both ends, n = -(1, 1)/sqrt 2.
+  const Configuration c = make_config({{0, 0, 0, 0.5, 1.0}, {1.3, 1.7, 0.5 * kPi, 0.7, 1.4}}, 20);
+  const ContactSample s = analyze(c);
+  ASSERT_EQ(s.contacts.size(), 1u);
+  const ContactRecord& r = s.contacts[0];
+  EXPECT_EQ(r.law.type, ContactType::TipToTip);
+  EXPECT_NEAR(r.law.s, 1.0, 1e-14);
+  EXPECT_NEAR(r.law.t, -1.4, 1e-14);
+  const double dist = 0.3 * std::sqrt(2.0), d = 1.2;
+  EXPECT_NEAR(r.law.r, dist, 1e-14);
+  EXPECT_NEAR(r.force, (1 / d) * (1 - dist / d), 1e-14);
+  const double h = std::sqrt(0.5);
+  EXPECT_NEAR(r.law.nx, -h, 1e-14);
+  EXPECT_NEAR(r.law.ny, -h, 1e-14);
+  // S_i = P_i - R_i n, S_j = P_j + R_j n.
+  const double vi = body_angle(1.0 + 0.5 * h, 0.5 * h, 0);
+  const double vj = body_angle(1.3 - 0.7 * h - 1.3, 0.3 - 0.7 * h - 1.7, 0.5 * kPi);
+  EXPECT_NEAR(vi, std::atan2(0.5 * h, 1 + 0.5 * h), 1e-14);  // the hand value
+  EXPECT_NEAR(r.at_i.vartheta, vi, 1e-13);
+  EXPECT_NEAR(r.at_j.vartheta, vj, 1e-13);
+  EXPECT_GT(r.at_j.vartheta, 0.5 * kPi);  // upper half of j's left-hand cap: not folded to pi - v
+  EXPECT_EQ(r.at_i.flat_side, 0);
+  EXPECT_EQ(r.at_j.flat_side, 0);
+  // Arc coordinates: cap angle pi/4 on i's right cap; 3 pi/4 on j's left cap, after the flat side.
+  EXPECT_NEAR(r.at_i.arc, 0.25 * kPi, 1e-13);
+  EXPECT_NEAR(r.at_j.arc, 0.75 * kPi + 2 * 2.0, 1e-13);
+  EXPECT_NEAR(arc_from_angle(r.at_j.vartheta, 2.0), r.at_j.arc, 1e-12);
+  EXPECT_EQ(s.types_defined, true);
+  EXPECT_DOUBLE_EQ(s.type_fraction(ContactType::TipToTip), 1.0);
+  EXPECT_DOUBLE_EQ(s.z(), 1.0);
+}
+
+TEST(ContactAnalysis, AnglesAreInTheBodyFrameAndIndependentOfPairOrderAndRotation) {
+  const std::vector<Body> base = {{0, 0, 0, 0.5, 1.0}, {1.3, 1.7, 0.5 * kPi, 0.7, 1.4}};
+  const ContactSample ref = analyze(make_config(base, 20));
+  for (const double rot : {0.4, 2.0, -2.9}) {
+    std::vector<Body> b;
+    for (const Body& p : base) {
+      const double x = p.x * std::cos(rot) - p.y * std::sin(rot);
+      const double y = p.x * std::sin(rot) + p.y * std::cos(rot);
+      b.push_back({x, y, p.theta + rot, p.R, p.A});
+    }
+    std::reverse(b.begin(), b.end());  // also swaps the roles of i and j
+    const ContactSample s = analyze(make_config(b, 20));
+    ASSERT_EQ(s.contacts.size(), 1u);
+    EXPECT_NEAR(mod_pi_distance(s.contacts[0].at_j.vartheta, ref.contacts[0].at_i.vartheta), 0,
+                1e-12);
+    EXPECT_NEAR(mod_pi_distance(s.contacts[0].at_i.vartheta, ref.contacts[0].at_j.vartheta), 0,
+                1e-12);
+    EXPECT_NEAR(s.contacts[0].at_i.arc, ref.contacts[0].at_j.arc, 1e-12);
+  }
+}
+
+TEST(ContactAnalysis, TipToSidePairTouchesTheLowerFlatSideOfOneAndTheTipOfTheOther) {
+  // j vertical below i, its upper end 0.8 below i's spine at x = 0.2.
+  const Configuration c = make_config({{0, 0, 0, 0.5, 1.0}, {0.2, -1.8, 0.5 * kPi, 0.5, 1.0}}, 20);
+  const ContactSample s = analyze(c);
+  ASSERT_EQ(s.contacts.size(), 1u);
+  const ContactRecord& r = s.contacts[0];
+  EXPECT_EQ(r.law.type, ContactType::TipToSide);
+  EXPECT_NEAR(r.law.s, 0.2, 1e-14);
+  EXPECT_NEAR(r.law.t, 1.0, 1e-14);
+  EXPECT_NEAR(r.law.nx, 0, 1e-14);
+  EXPECT_NEAR(r.law.ny, 1, 1e-14);
+  // S_i = (0.2, -0.5): lower flat side, vartheta = atan2(-0.5, 0.2) + pi.
+  EXPECT_NEAR(r.at_i.vartheta, std::atan2(-0.5, 0.2) + kPi, 1e-13);
+  EXPECT_EQ(r.at_i.flat_side, -1);
+  // Folded: the lower side at x maps to the upper at -x: lambda = pi/2 + alpha + x/R.
+  EXPECT_NEAR(r.at_i.arc, 0.5 * kPi + 2 + 0.4, 1e-13);
+  EXPECT_NEAR(angle_from_arc(r.at_i.arc, 2.0), r.at_i.vartheta, 1e-13);
+  // S_j is j's upper tip: vartheta = 0 (mod pi).
+  EXPECT_NEAR(mod_pi_distance(r.at_j.vartheta, 0), 0, 1e-13);
+  EXPECT_EQ(r.at_j.flat_side, 0);
+  EXPECT_DOUBLE_EQ(s.type_fraction(ContactType::TipToSide), 1.0);
+}
+
+TEST(ContactAnalysis, ParallelSideToSideUsesTheMidpointSpreadsOverTheOverlapAndCountsTwice) {
+  // Spines overlap on [-0.4, 1] of i and [-1, 0.4] of j, 0.8 apart.
+  const Configuration c = make_config({{0, 0, 0, 0.5, 1.0}, {0.6, 0.8, 0, 0.5, 1.0}}, 20);
+  const ContactSample s = analyze(c);
+  ASSERT_EQ(s.contacts.size(), 1u);
+  const ContactRecord& r = s.contacts[0];
+  EXPECT_EQ(r.law.type, ContactType::SideToSide);
+  EXPECT_TRUE(r.law.parallel_midpoint);
+  EXPECT_NEAR(r.law.s, 0.3, 1e-14);  // middle of the overlap on each spine
+  EXPECT_NEAR(r.law.t, -0.3, 1e-14);
+  EXPECT_EQ(r.at_i.flat_side, +1);  // j is above i
+  EXPECT_EQ(r.at_j.flat_side, -1);
+  EXPECT_NEAR(r.at_i.vartheta, std::atan2(0.5, 0.3), 1e-13);
+  EXPECT_NEAR(r.at_j.vartheta, std::atan2(0.5, 0.3), 1e-13);  // (-0.3, -0.5) folded
+  // Stretch on the flat side: lambda = pi/2 + alpha - x/R over x in [-0.4, 1] (upper side of i),
+  // and pi/2 + alpha + x/R over x in [-1, 0.4] (lower side of j): both [pi/2, pi/2 + 2.8].
+  EXPECT_NEAR(r.at_i.arc_lo, 0.5 * kPi, 1e-13);
+  EXPECT_NEAR(r.at_i.arc_hi, 0.5 * kPi + 2.8, 1e-13);
+  EXPECT_NEAR(r.at_j.arc_lo, 0.5 * kPi, 1e-13);
+  EXPECT_NEAR(r.at_j.arc_hi, 0.5 * kPi + 2.8, 1e-13);
+  EXPECT_DOUBLE_EQ(s.z(), 2.0);  // one contact, counted twice, over two particles
+  EXPECT_DOUBLE_EQ(s.type_fraction(ContactType::SideToSide), 1.0);
+  EXPECT_DOUBLE_EQ(s.type_fraction(ContactType::TipToSide), 0.0);
+
+  // The location histogram gets the weight of each particle spread over exactly the overlap:
+  // 10 flat bins of arc 0.4 (units of R), of which the first 7 are covered.
+  ContactMeasurementOptions o;
+  o.cap_bins = 5;
+  o.flat_bins = 10;
+  ContactMeasurement m(2.0, o);
+  std::vector<std::int32_t> f, sec;
+  all_pairs(2, f, sec);
+  m.observe(c, f, sec, 0);
+  const LocationResult res = m.location().result();
+  const LocationBins& bins = m.location().bins();
+  const double H = bins.half_perimeter();
+  EXPECT_DOUBLE_EQ(res.weight, 2.0);
+  for (std::size_t k = 0; k < bins.size(); ++k) {
+    const bool covered = k >= 5 && k < 12;
+    EXPECT_NEAR(res.P[k], covered ? (1.0 / 7.0) * H / 0.4 : 0.0, 1e-12) << "bin " << k;
+  }
+  EXPECT_NEAR(res.P_side, 1.0, 1e-15);
+  const std::vector<std::string>& names = ContactMeasurement::series_names();
+  const auto value = [&](const std::string& n) {
+    return m.series_values()[std::size_t(std::find(names.begin(), names.end(), n) - names.begin())];
+  };
+  EXPECT_DOUBLE_EQ(value("z"), 2.0);
+  EXPECT_DOUBLE_EQ(value("frac_side_side"), 1.0);
+  EXPECT_DOUBLE_EQ(value("p_side"), 1.0);
+  EXPECT_DOUBLE_EQ(value("loc_weight"), 2.0);
+  EXPECT_DOUBLE_EQ(value("contacts"), 1.0);
+}
+
+TEST(ContactAnalysis, TiltedSideToSideActsAtAnEndButLiesOnTheFacingFlatSides) {
+  const double tilt = 0.05;
+  const Configuration c = make_config({{0, 0, 0, 0.5, 1.0}, {0.6, 0.8, tilt, 0.5, 1.0}}, 20);
+  const ContactSample s = analyze(c);
+  ASSERT_EQ(s.contacts.size(), 1u);
+  const ContactRecord& r = s.contacts[0];
+  EXPECT_EQ(r.law.type, ContactType::SideToSide);
+  EXPECT_FALSE(r.law.parallel_midpoint);
+  EXPECT_NEAR(r.law.t, -1.0, 1e-14);  // j's left end is the closer stretch end
+  EXPECT_EQ(r.at_i.flat_side, +1);
+  EXPECT_EQ(r.at_j.flat_side, -1);
+  // vartheta of the real surface point S_j = P_j + R n, on j's cap next to its flat side.
+  const double pjx = 0.6 - std::cos(tilt), pjy = 0.8 - std::sin(tilt);
+  const double vj = body_angle(pjx + 0.5 * r.law.nx - 0.6, pjy + 0.5 * r.law.ny - 0.8, tilt);
+  EXPECT_NEAR(r.at_j.vartheta, vj, 1e-13);
+  EXPECT_NEAR(angle_from_arc(r.at_j.arc, 2.0), r.at_j.vartheta, 1e-12);
+  // The stretch on i: x in [0.6 - cos(tilt), 1].
+  EXPECT_NEAR(r.at_i.arc_lo, 0.5 * kPi + 2 - 1.0 / 0.5, 1e-13);
+  EXPECT_NEAR(r.at_i.arc_hi, 0.5 * kPi + 2 - (0.6 - std::cos(tilt)) / 0.5, 1e-13);
+}
+
+TEST(ContactAnalysis, ContactAcrossTheLeesEdwardsBoundaryMatchesTheSamePairInTheBulk) {
+  const double L = 10, gamma = 0.3;
+  // Bulk: j above i. Across: j moved one box down, so its image one box up (shifted by gamma L)
+  // is where the bulk j is.
+  const Configuration bulk =
+      make_config({{5, 4.6, 0.1, 0.5, 1.0}, {5.4, 6.2, 1.2, 0.7, 1.4}}, L, gamma);
+  Configuration across = bulk;
+  across.y[1] -= L;
+  across.x[1] -= gamma * L;
+  across.wrap_all();
+  const ContactSample a = analyze(bulk), b = analyze(across);
+  ASSERT_EQ(a.contacts.size(), 1u);
+  ASSERT_EQ(b.contacts.size(), 1u);
+  EXPECT_EQ(a.contacts[0].law.type, b.contacts[0].law.type);
+  EXPECT_NEAR(a.contacts[0].force, b.contacts[0].force, 1e-12);
+  EXPECT_NEAR(a.contacts[0].at_i.vartheta, b.contacts[0].at_i.vartheta, 1e-12);
+  EXPECT_NEAR(a.contacts[0].at_j.vartheta, b.contacts[0].at_j.vartheta, 1e-12);
+}
+
+TEST(ContactAnalysis, CrossedSpinesAreAnError) {
+  const Configuration c = make_config({{0, 0, 0, 0.5, 1.0}, {0.1, 0.1, 0.5 * kPi, 0.5, 1.0}}, 20);
+  EXPECT_THROW(analyze(c), Error);
+}
+
+// Seven disks in a hexagonal patch (the centre has 6 contacts, each ring disk 3), a disk B touching
+// two ring disks, and a disk A touching only B. Round 1 removes A; only then does B have fewer
+// than three contacts, so round 2 removes it.
+std::vector<Body> hexagon_with_tail() {
+  const double rho = 0.95;
+  std::vector<Body> b = {{10, 10, 0.3, 0.5, 0}};
+  for (int k = 0; k < 6; ++k)
+    b.push_back(
+        {10 + rho * std::cos(k * kPi / 3), 10 + rho * std::sin(k * kPi / 3), 0.1 * k, 0.5, 0});
+  const double rb = 2 * rho * std::cos(kPi / 6), ra = rb + rho;
+  b.push_back({10 + rb * std::cos(kPi / 6), 10 + rb * std::sin(kPi / 6), 0, 0.5, 0});  // B
+  b.push_back({10 + ra * std::cos(kPi / 6), 10 + ra * std::sin(kPi / 6), 0, 0.5, 0});  // A
+  return b;
+}
+
+TEST(ContactAnalysis, RattlerRemovalTakesTwoRoundsForAChainOfDependence) {
+  const ContactSample s = analyze(make_config(hexagon_with_tail(), 20));
+  ASSERT_EQ(s.contacts.size(), 15u);  // 6 spokes, 6 ring, B-ring twice, A-B
+  EXPECT_FALSE(s.types_defined);      // disks
+  EXPECT_EQ(s.rounds, 2);
+  EXPECT_EQ(s.num_rattlers, 2u);
+  EXPECT_EQ(s.removal_round[8], 1);  // A
+  EXPECT_EQ(s.removal_round[7], 2);  // B
+  for (std::size_t p = 0; p < 7; ++p) EXPECT_EQ(s.rattler[p], 0) << p;
+  EXPECT_NEAR(s.z(), 2.0 * 15 / 9, 1e-14);
+  EXPECT_NEAR(s.z_without_rattlers(), 2.0 * 12 / 7, 1e-14);
+  EXPECT_NEAR(s.rattler_fraction(), 2.0 / 9, 1e-15);
+  EXPECT_TRUE(std::isnan(s.type_fraction(ContactType::TipToTip)));
+}
+
+TEST(ContactAnalysis, RattlersDoNotDependOnParticleOrder) {
+  std::vector<Body> b = hexagon_with_tail();
+  const ContactSample ref = analyze(make_config(b, 20));
+  std::vector<std::size_t> perm(b.size());
+  for (std::size_t k = 0; k < perm.size(); ++k) perm[k] = k;
+  std::mt19937_64 rng(7);
+  for (int trial = 0; trial < 5; ++trial) {
+    std::shuffle(perm.begin(), perm.end(), rng);
+    std::vector<Body> pb;
+    for (const std::size_t k : perm) pb.push_back(b[k]);
+    const ContactSample s = analyze(make_config(pb, 20));
+    for (std::size_t k = 0; k < perm.size(); ++k) EXPECT_EQ(s.rattler[k], ref.rattler[perm[k]]);
+    EXPECT_EQ(s.rounds, ref.rounds);
+  }
+}
+
+// A periodic column of M horizontal rods, each overlapping the ones above and below side to side.
+std::vector<Body> rod_column(int M, double h, double L) {
+  std::vector<Body> b;
+  for (int k = 0; k < M; ++k) b.push_back({0.5 * L, -0.5 * L + (k + 0.5) * h, 0, 0.5, 1.0});
+  return b;
+}
+
+TEST(ContactAnalysis, ContactsOnBothFlatSidesKeepAParticleWithTwoContacts) {
+  const int M = 8;
+  const double h = 0.9, L = M * h;
+  const Configuration c = make_config(rod_column(M, h, L), L);
+  // Side-to-side counted once: every rod has 2 contacts, one on each flat side: not a rattler.
+  const ContactSample once = analyze(c, 1);
+  ASSERT_EQ(once.contacts.size(), std::size_t(M));
+  for (const ContactRecord& r : once.contacts) {
+    EXPECT_EQ(r.law.type, ContactType::SideToSide);
+    EXPECT_EQ(r.at_i.flat_side * r.at_j.flat_side, -1);  // opposite sides of the two rods
+  }
+  EXPECT_EQ(once.num_rattlers, 0u);
+  EXPECT_DOUBLE_EQ(once.z(), 4.0);
+  EXPECT_EQ(analyze(c, 2).num_rattlers, 0u);
+
+  // Break the ring: the chain unravels from its ends, one rod per end and round.
+  std::vector<Body> open = rod_column(M, h, L);
+  open.erase(open.begin());
+  const ContactSample chain = analyze(make_config(open, L), 1);
+  EXPECT_EQ(chain.num_rattlers, std::size_t(M - 1));
+  EXPECT_EQ(chain.rounds, 4);
+  EXPECT_EQ(chain.removal_round[0], 1);
+  EXPECT_EQ(chain.removal_round[3], 4);
+  EXPECT_TRUE(std::isnan(chain.z_without_rattlers()));
+}
+
+TEST(ContactAnalysis, FlatSideExceptionAppliesToTipToSideContactsOnOppositeSides) {
+  // i horizontal; j touches its upper flat side with a tip, k its lower flat side.
+  const Configuration both = make_config(
+      {{0, 0, 0, 0.5, 1.0}, {0.2, 1.8, 0.5 * kPi, 0.5, 1.0}, {-0.3, -1.8, 0.5 * kPi, 0.5, 1.0}},
+      20);
+  const ContactSample s = analyze(both);
+  ASSERT_EQ(s.contacts.size(), 2u);
+  EXPECT_EQ(s.removal_round[1], 1);
+  EXPECT_EQ(s.removal_round[2], 1);
+  EXPECT_EQ(s.removal_round[0], 2);  // not in round 1: contacts on both flat sides
+  // Control: both on the upper side, i goes in round 1.
+  const Configuration same = make_config(
+      {{0, 0, 0, 0.5, 1.0}, {0.2, 1.8, 0.5 * kPi, 0.5, 1.0}, {-0.9, 1.8, 0.5 * kPi, 0.5, 1.0}}, 20);
+  const ContactSample t = analyze(same);
+  ASSERT_EQ(t.contacts.size(), 2u);
+  EXPECT_EQ(t.removal_round[0], 1);
+}
+
+TEST(ContactAnalysis, NeighbourListGivesTheSameContactsAsAllPairs) {
+  std::mt19937_64 rng(11);
+  Configuration c = make_bidisperse(200, 1.0, 0.6, 1.4);
+  std::uniform_real_distribution<double> u01(0, 1);
+  // Random placement without crossed spines.
+  for (std::size_t p = 0; p < c.size(); ++p) {
+    for (;;) {
+      c.x[p] = u01(rng) * c.box.L;
+      c.y[p] = (u01(rng) - 0.5) * c.box.L;
+      c.set_angle(p, u01(rng) * kPi);
+      bool ok = true;
+      for (std::size_t q = 0; q < p && ok; ++q) {
+        double dx = c.x[p] - c.x[q], dy = c.y[p] - c.y[q];
+        c.box.nearest_image(dx, dy);
+        ok = !closest_points({dx, dy, c.ux[p], c.uy[p], c.ux[q], c.uy[q], c.A[p], c.A[q]}).crossed;
+      }
+      if (ok) break;
+    }
+  }
+  NeighborList nl(0.3);
+  nl.build(c, 0.0);
+  const ContactSample a = analyze_contacts(c, nl), b = analyze(c);
+  EXPECT_GT(a.contacts.size(), 100u);
+  EXPECT_EQ(a.contacts.size(), b.contacts.size());
+  EXPECT_EQ(a.by_type, b.by_type);
+  EXPECT_EQ(a.num_rattlers, b.num_rattlers);
+  EXPECT_DOUBLE_EQ(a.z(), b.z());
+  for (const ContactSample* s : {&a, &b})
+    for (const ContactRecord& r : s->contacts)
+      for (const ContactEnd* e : {&r.at_i, &r.at_j})
+        EXPECT_NEAR(mod_pi_distance(angle_from_arc(e->arc, 1.0), e->vartheta), 0, 1e-9);
+}
+
+// --- ContactMeasurement: state and checkpoints -------------------------------------------------
+
+Configuration random_rods(std::mt19937_64& rng, std::size_t n, double alpha, double phi) {
+  Configuration c = make_bidisperse(n, alpha, phi, 1.4);
+  c.box.gamma = 0.2;
+  std::uniform_real_distribution<double> u01(0, 1);
+  for (std::size_t p = 0; p < n; ++p) {
+    for (;;) {
+      c.x[p] = u01(rng) * c.box.L;
+      c.y[p] = (u01(rng) - 0.5) * c.box.L;
+      c.set_angle(p, 2 * kPi * u01(rng));
+      bool ok = true;
+      for (std::size_t q = 0; q < p && ok; ++q) {
+        double dx = c.x[p] - c.x[q], dy = c.y[p] - c.y[q];
+        c.box.nearest_image(dx, dy);
+        ok = !closest_points({dx, dy, c.ux[p], c.uy[p], c.ux[q], c.uy[q], c.A[p], c.A[q]}).crossed;
+      }
+      if (ok) break;
+    }
+  }
+  return c;
+}
+
+// Bitwise equality of two maps, NaN equal to NaN.
+void expect_same(const ArrayMap& a, const ArrayMap& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (auto ia = a.begin(), ib = b.begin(); ia != a.end(); ++ia, ++ib) {
+    ASSERT_EQ(ia->first, ib->first);
+    ASSERT_EQ(ia->second.size(), ib->second.size()) << ia->first;
+    for (std::size_t k = 0; k < ia->second.size(); ++k) {
+      const double x = ia->second[k], y = ib->second[k];
+      EXPECT_TRUE((std::isnan(x) && std::isnan(y)) || x == y) << ia->first << "[" << k << "]";
+    }
+  }
+}
+
+TEST(ContactMeasurement, SaveLoadRoundTripIsExactAndContinuesBitForBit) {
+  std::mt19937_64 rng(5);
+  std::vector<Configuration> samples;
+  for (int k = 0; k < 9; ++k) samples.push_back(random_rods(rng, 120, 1.0, 0.55));
+  ContactMeasurementOptions o;
+  o.block_samples = 3;
+  o.cap_bins = 12;
+  o.flat_bins = 8;
+  o.theta_bins = 18;
+  const auto observe = [&](ContactMeasurement& m, int k) {
+    std::vector<std::int32_t> f, s;
+    all_pairs(samples[std::size_t(k)].size(), f, s);
+    m.observe(samples[std::size_t(k)], f, s, k);
+  };
+  ContactMeasurement straight(1.0, o);
+  for (int k = 0; k < 5; ++k) observe(straight, k);
+  ArrayMap saved;
+  straight.save(saved);
+  ContactMeasurement resumed(1.0, o);
+  resumed.load(saved);
+  ArrayMap again;
+  resumed.save(again);
+  expect_same(saved, again);
+  for (int k = 5; k < 9; ++k) {
+    observe(straight, k);
+    observe(resumed, k);
+    ASSERT_EQ(straight.series_values().size(), ContactMeasurement::series_names().size());
+    for (std::size_t q = 0; q < straight.series_values().size(); ++q) {
+      const double x = straight.series_values()[q], y = resumed.series_values()[q];
+      EXPECT_TRUE((std::isnan(x) && std::isnan(y)) || x == y) << q;
+    }
+  }
+  ArrayMap s1, s2, r1, r2;
+  straight.save(s1);
+  resumed.save(s2);
+  expect_same(s1, s2);
+  straight.results(r1);
+  resumed.results(r2);
+  expect_same(r1, r2);
+  EXPECT_EQ(straight.location().result().blocks, 3u);  // samples 0-2, 3-5, 6-8
+  EXPECT_GT(straight.location().result().weight, 0.0);
+  EXPECT_FALSE(std::isnan(straight.location().result().P_error[0]));
+
+  // Other options are refused, and so is a sample number that does not increase.
+  ContactMeasurementOptions other = o;
+  other.flat_bins = 9;
+  ContactMeasurement wrong(1.0, other);
+  EXPECT_THROW(wrong.load(saved), Error);
+  ContactMeasurement wrong_alpha(2.0, o);
+  EXPECT_THROW(wrong_alpha.load(saved), Error);
+  std::vector<std::int32_t> f, s;
+  all_pairs(samples[0].size(), f, s);
+  EXPECT_THROW(resumed.observe(samples[0], f, s, 8), Error);
+}
+
+TEST(ContactMeasurement, RefusesBadOptionsAndAConfigurationOfAnotherAlpha) {
+  ContactMeasurementOptions o;
+  o.side_weight = 3;
+  EXPECT_THROW(ContactMeasurement(1.0, o), Error);
+  o = ContactMeasurementOptions{};
+  o.block_samples = 0;
+  EXPECT_THROW(ContactMeasurement(1.0, o), Error);
+  ContactMeasurement m(1.0);
+  const Configuration c = make_config({{0, 0, 0, 0.5, 1.0}}, 20);
+  EXPECT_THROW(m.observe(c, {}, {}, 0), Error);
+}
+
+TEST(ContactMeasurement, DiskSystemReportsUndefinedLocationsAsNaNButKeepsCounts) {
+  const Configuration c = make_config(hexagon_with_tail(), 20);
+  ContactMeasurement m(0.0);
+  std::vector<std::int32_t> f, s;
+  all_pairs(c.size(), f, s);
+  m.observe(c, f, s, 0);
+  const std::vector<std::string>& names = ContactMeasurement::series_names();
+  const auto value = [&](const std::string& n) {
+    return m.series_values()[std::size_t(std::find(names.begin(), names.end(), n) - names.begin())];
+  };
+  EXPECT_DOUBLE_EQ(value("contacts"), 15);
+  EXPECT_DOUBLE_EQ(value("loc_weight"), 30);
+  EXPECT_NEAR(value("z"), 30.0 / 9, 1e-14);
+  EXPECT_NEAR(value("z_no_rattlers"), 24.0 / 7, 1e-14);
+  EXPECT_TRUE(std::isnan(value("p_side")));
+  EXPECT_TRUE(std::isnan(value("loc_cos2")));
+  EXPECT_TRUE(std::isnan(value("frac_side_side")));
+  const LocationResult r = m.location().result();
+  EXPECT_DOUBLE_EQ(r.weight, 30);
+  EXPECT_DOUBLE_EQ(r.points, 30);
+  for (const double p : r.P) EXPECT_TRUE(std::isnan(p));
+  for (const double cm : r.C) EXPECT_TRUE(std::isnan(cm));
+  EXPECT_TRUE(std::isnan(r.P_side));
+  // Without rattlers: the 12 contacts of the hexagon, seen from both particles.
+  EXPECT_DOUBLE_EQ(m.location_without_rattlers().result().weight, 24);
+}
+
+}  // namespace
+}  // namespace sphero

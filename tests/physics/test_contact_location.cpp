@@ -1,0 +1,391 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+#include <random>
+#include <vector>
+
+#include "sphero/core/error.hpp"
+#include "sphero/geometry/shape.hpp"
+#include "sphero/geometry/spine_geometry.hpp"
+#include "sphero/measure/contact_location.hpp"
+#include "sphero/measure/contact_measurement.hpp"
+
+namespace sphero {
+namespace {
+
+constexpr double kHalfPi = 0.5 * kPi;
+
+// Surface point at polar angle v in [0, pi] of a spherocylinder with R = 1, A = alpha, from the
+// intersection of the ray with the boundary (independent of the code under test).
+void surface_point(double v, double alpha, double& x, double& y) {
+  const double c = std::cos(v), s = std::sin(v), vf = std::atan2(1.0, alpha);
+  double r;
+  if (v <= vf)
+    r = alpha * c + std::sqrt(1 - alpha * alpha * s * s);  // right cap, centre (alpha, 0)
+  else if (v >= kPi - vf)
+    r = -alpha * c + std::sqrt(1 - alpha * alpha * s * s);  // left cap
+  else
+    r = 1 / s;  // flat side y = 1
+  x = r * c;
+  y = r * s;
+}
+
+TEST(LocationBins, FlatSideGetsItsOwnBinsWithEdgesAtItsEnds) {
+  for (const double alpha : {1e-6, 0.01, 0.5, 4.0}) {
+    const LocationBins b(alpha, 7, 5);
+    ASSERT_EQ(b.size(), 19u);
+    const std::vector<double>& ae = b.angle_edges();
+    // The flat side spans pi/2 -+ atan(alpha) = [atan(1/alpha), pi - atan(1/alpha)].
+    EXPECT_NEAR(ae[7], kHalfPi - std::atan(alpha), 1e-15) << alpha;
+    EXPECT_NEAR(ae[12], kHalfPi + std::atan(alpha), 1e-15) << alpha;
+    EXPECT_EQ(ae.front(), 0.0);
+    EXPECT_EQ(ae.back(), kPi);
+    for (std::size_t k = 0; k + 1 < ae.size(); ++k)
+      EXPECT_LT(ae[k], ae[k + 1]) << alpha << " " << k;
+    double total = 0, flat = 0;
+    for (std::size_t k = 0; k < b.size(); ++k) {
+      total += b.arc_width(k);
+      if (b.is_flat(k)) {
+        flat += b.arc_width(k);
+        EXPECT_NEAR(b.arc_width(k), 2 * alpha / 5, 1e-15);
+      } else {
+        EXPECT_NEAR(b.arc_width(k), kHalfPi / 7, 1e-15);
+      }
+    }
+    EXPECT_NEAR(total, kPi + 2 * alpha, 1e-14);
+    // Flat share of the perimeter: 1 / (1 + pi / (2 alpha)).
+    EXPECT_NEAR(flat / total, 1 / (1 + kPi / (2 * alpha)), 1e-12);
+    const Shape shape{0.5, 0.5 * alpha};
+    EXPECT_NEAR(flat / total, shape.flat_fraction(), 1e-12);
+  }
+  const LocationBins small(0.01, 4, 4);
+  EXPECT_NEAR(small.flat_end() - small.flat_begin(), 0.02, 1e-15);
+  EXPECT_THROW(LocationBins(-1, 4, 4), Error);
+  EXPECT_THROW(LocationBins(1, 0, 4), Error);
+}
+
+TEST(LocationBins, ArcFormulaMatchesTheMeasuredLengthOfTheSurface) {
+  for (const double alpha : {0.01, 0.5, 1.0, 4.0}) {
+    const int K = 200000;
+    double len = 0, px, py;
+    surface_point(0, alpha, px, py);
+    for (int k = 1; k <= K; ++k) {
+      const double v = kPi * k / K;
+      double x, y;
+      surface_point(v, alpha, x, y);
+      len += std::hypot(x - px, y - py);
+      px = x, py = y;
+      if (k % 5000 == 0) {
+        EXPECT_NEAR(arc_from_angle(v, alpha), len, 2e-7) << alpha << " v=" << v;
+        EXPECT_NEAR(angle_from_arc(arc_from_angle(v, alpha), alpha), v < kPi ? v : 0, 1e-12);
+      }
+    }
+  }
+}
+
+TEST(ContactLocation, UniformPerUnitLengthGivesOneInEveryBin) {
+  for (const double alpha : {0.01, 0.5, 1.0, 4.0}) {
+    const LocationBins bins(alpha, 9, 6);
+    ContactLocationHistogram h(bins, 10);
+    h.begin_sample(0);
+    const double H = bins.half_perimeter();
+    const int M = 400000;
+    for (int k = 0; k < M; ++k) h.add_point((k + 0.5) * H / M, 1.0, 1.0);
+    const LocationResult r = h.result();
+    double integral = 0;
+    for (std::size_t k = 0; k < bins.size(); ++k) {
+      // A grid of M points puts within one point of M dlambda / H into each bin.
+      const double expected = M * bins.arc_width(k) / H;
+      EXPECT_NEAR(r.P[k], 1.0, 1.0 / expected + 1e-12) << alpha << " bin " << k;
+      integral += r.P[k] * bins.arc_width(k) / H;
+    }
+    EXPECT_NEAR(integral, 1.0, 1e-12);
+    EXPECT_NEAR(r.P_side, 1 / (1 + kPi / (2 * alpha)), 2.0 / M);
+  }
+}
+
+TEST(ContactLocation, IntegralOfPOverThePerimeterIsOneForAnyInput) {
+  const LocationBins bins(2.0, 10, 7);
+  ContactLocationHistogram h(bins, 4);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int s = 0; s < 10; ++s) {
+    h.begin_sample(s);
+    for (int k = 0; k < 50; ++k)
+      h.add_point(std::pow(u(rng), 3) * bins.half_perimeter(), 1 + u(rng), 1);
+    h.add_stretch(bins.flat_begin() + u(rng), bins.flat_begin() + 3 * u(rng), 2.5, 1);
+  }
+  const LocationResult r = h.result();
+  double integral = 0;
+  for (std::size_t k = 0; k < bins.size(); ++k)
+    integral += r.P[k] * bins.arc_width(k) / bins.half_perimeter();
+  EXPECT_NEAR(integral, 1.0, 1e-13);
+}
+
+// Uniform per unit length, exactly: a fine midpoint grid on the caps, and the flat side as one
+// stretch (its exact mean of exp(i m vartheta)) with weight proportional to its length.
+LocationResult uniform_surface(double alpha) {
+  const LocationBins bins(alpha, 10, 10);
+  ContactLocationHistogram h(bins, 1);
+  h.begin_sample(0);
+  const double H = bins.half_perimeter(), flat = 2 * alpha / H;
+  const int M = 50000;
+  for (int k = 0; k < M; ++k) {
+    const double phi = (k + 0.5) * kHalfPi / M;
+    h.add_point(phi, (1 - flat) / (2 * M), 1.0);
+    h.add_point(bins.flat_end() + phi, (1 - flat) / (2 * M), 1.0);
+  }
+  h.add_stretch(bins.flat_begin(), bins.flat_end(), flat, 1.0);
+  return h.result();
+}
+
+TEST(ContactLocation, UniformSurfaceGivesTheGeometricContactOrder) {
+  // SPEC section 2: contacts uniform per unit length give C2 = 0.088, 0.167, 0.313, 0.510 at
+  // alpha = 0.5, 1, 2, 4 and C4 = 0.163 at alpha = 4.
+  const double alphas[4] = {0.5, 1, 2, 4}, c2[4] = {0.088, 0.167, 0.313, 0.510};
+  for (int a = 0; a < 4; ++a) {
+    const LocationResult r = uniform_surface(alphas[a]);
+    EXPECT_NEAR(r.C[0], c2[a], 0.0005) << alphas[a];
+    // The director of m = 2 points at the tips: vartheta_2 = pi, i.e. 0 modulo pi.
+    EXPECT_NEAR(std::abs(std::remainder(r.vartheta_m[0], kPi)), 0, 1e-9) << alphas[a];
+    for (std::size_t k = 0; k < r.P.size(); ++k)
+      EXPECT_NEAR(r.P[k], 1.0, 1e-9) << alphas[a] << " " << k;
+    EXPECT_NEAR(r.P_side, 1 / (1 + kPi / (2 * alphas[a])), 1e-12);
+  }
+  EXPECT_NEAR(uniform_surface(4).C[1], 0.163, 0.0005);
+  // The same with the flat side as a grid of points instead of one stretch.
+  const LocationBins bins(4.0, 10, 10);
+  ContactLocationHistogram h(bins, 1);
+  h.begin_sample(0);
+  const int M = 100000;
+  for (int k = 0; k < M; ++k) h.add_point((k + 0.5) * bins.half_perimeter() / M, 1, 1);
+  const LocationResult g = h.result(), s = uniform_surface(4);
+  for (std::size_t q = 0; q < 3; ++q) EXPECT_NEAR(g.C[q], s.C[q], 1e-8) << q;
+}
+
+// exp(i m vartheta) averaged over the flat side u = x/R in [ua, ub], vartheta = atan2(1, u), by
+// composite Simpson.
+std::complex<double> simpson_flat_mean(int m, double ua, double ub) {
+  const int K = 20000;
+  std::complex<double> s(0, 0);
+  for (int k = 0; k <= K; ++k) {
+    const double u = ua + (ub - ua) * k / K;
+    const double w = (k == 0 || k == K) ? 1 : (k % 2 ? 4 : 2);
+    s += w * std::polar(1.0, m * std::atan2(1.0, u));
+  }
+  return s / (3.0 * K);
+}
+
+TEST(ContactLocation, StretchMeanOfExpImVarthetaIsExact) {
+  const double alpha = 4;
+  const double fb = kHalfPi;  // flat side begins at lambda = pi/2; u = alpha - (lambda - pi/2)
+  const double stretches[][2] = {{0, 8}, {0.3, 2.9}, {5.0, 5.04}, {6.0, 6.0000001}, {7.9, 8}};
+  for (const auto& st : stretches) {
+    for (const int m : {2, 4, 6}) {
+      const std::complex<double> exact = flat_mean_exp(m, fb + st[0], fb + st[1], alpha);
+      const std::complex<double> ref = simpson_flat_mean(m, alpha - st[1], alpha - st[0]);
+      EXPECT_NEAR(exact.real(), ref.real(), 1e-11) << m << " [" << st[0] << ", " << st[1] << "]";
+      EXPECT_NEAR(exact.imag(), ref.imag(), 1e-11) << m << " [" << st[0] << ", " << st[1] << "]";
+    }
+  }
+  EXPECT_THROW(flat_mean_exp(3, fb, fb + 1, alpha), Error);
+}
+
+TEST(ContactLocation, StretchWeightIsSharedByOverlapWithTheFlatBins) {
+  const LocationBins bins(1.0, 3, 4);  // flat bins of arc 0.5
+  ContactLocationHistogram h(bins, 1);
+  h.begin_sample(0);
+  h.add_stretch(bins.flat_begin() + 0.25, bins.flat_begin() + 1.25, 1.0, 1.0);
+  const LocationResult r = h.result();
+  const double H = bins.half_perimeter(), share[4] = {0.25, 0.5, 0.25, 0};
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(r.P[3 + std::size_t(k)], share[k] * H / 0.5, 1e-13) << k;
+  EXPECT_EQ(r.P[0], 0.0);
+  EXPECT_NEAR(r.P_side, 1.0, 1e-15);
+}
+
+TEST(ContactLocation, ForceRatioComparesBinMeansWithTheOverallMean) {
+  const LocationBins bins(2.0, 6, 4);
+  ContactLocationHistogram h(bins, 1);
+  h.begin_sample(0);
+  const double H = bins.half_perimeter();
+  const int M = 100000;
+  // Uniform per unit length, force 2 on the flat side and 1 on the caps; the left cap is empty.
+  for (int k = 0; k < M; ++k) {
+    const double l = (k + 0.5) * bins.flat_end() / M;
+    h.add_point(l, 1.0, l < bins.flat_begin() ? 1.0 : 2.0);
+  }
+  const LocationResult r = h.result();
+  const double fflat = 2 * 2.0 / bins.flat_end();  // weight share of the flat side
+  const double mean = 2 * fflat + (1 - fflat);
+  for (std::size_t k = 0; k < bins.size(); ++k) {
+    if (k < 6) {
+      EXPECT_NEAR(r.R[k], 1 / mean, 1e-3) << k;
+    }
+    if (bins.is_flat(k)) {
+      EXPECT_NEAR(r.R[k], 2 / mean, 1e-3) << k;
+    }
+    if (k >= 10) {
+      EXPECT_TRUE(std::isnan(r.R[k])) << k;  // empty bin: mean force undefined
+      EXPECT_EQ(r.P[k], 0.0) << k;           // but a probability of zero
+    }
+  }
+  (void)H;
+}
+
+TEST(ContactLocation, StatisticalIsotropicContactsAreFlatByChiSquaredWithBlockErrors) {
+  const LocationBins bins(1.0, 20, 20);
+  const std::size_t nb = bins.size();
+  ContactLocationHistogram h(bins, 10);
+  std::mt19937_64 rng(2024);
+  std::uniform_real_distribution<double> u(0, bins.half_perimeter());
+  const int samples = 1000, per = 200;
+  for (int s = 0; s < samples; ++s) {
+    h.begin_sample(s);
+    for (int k = 0; k < per; ++k) h.add_point(u(rng), 1.0, 1.0);
+  }
+  const LocationResult r = h.result();
+  ASSERT_EQ(r.blocks, 100u);
+  double chi2 = 0, ratio = 0;
+  const double n = double(samples) * per;
+  for (std::size_t k = 0; k < nb; ++k) {
+    chi2 += std::pow((r.P[k] - 1) / r.P_error[k], 2);
+    // Independent contacts: var P_k = (H / dlambda_k)^2 p (1 - p) / n, p = dlambda_k / H.
+    const double p = bins.arc_width(k) / bins.half_perimeter();
+    ratio += r.P_error[k] * r.P_error[k] / ((1 - p) / (p * n)) / double(nb);
+  }
+  // chi^2 with nb degrees of freedom: mean nb, sd sqrt(2 nb), a bit wider for errors estimated
+  // from 100 blocks; the errors themselves must match the binomial ones to within their noise
+  // (each squared error is uncertain by about sqrt(2/99) = 14%, averaged over 60 bins: ~2%).
+  EXPECT_LT(chi2, double(nb) + 5 * std::sqrt(2.0 * double(nb)) * 1.2);
+  EXPECT_GT(chi2, double(nb) - 5 * std::sqrt(2.0 * double(nb)) * 1.2);
+  EXPECT_NEAR(ratio, 1.0, 0.12);
+}
+
+TEST(ContactLocation, ContactDirectorAtTheFoldHasASmallError) {
+  // Blocks alternate between contacts at vartheta = 0.1 and pi - 0.1 (near the tips): vartheta_2
+  // is pi, the fold of (0, pi], and the jackknife must unwrap the leave-one-out directors.
+  ContactLocationHistogram h(LocationBins(1.0, 6, 4), 5);
+  for (int s = 0; s < 100; ++s) {
+    h.begin_sample(s);
+    for (int k = 0; k < 10; ++k) h.add_angle((s / 5) % 2 ? 0.1 : kPi - 0.1, 1.0, 1.0);
+  }
+  const LocationResult r = h.result();
+  ASSERT_EQ(r.blocks, 20u);
+  EXPECT_NEAR(std::abs(std::remainder(r.vartheta_m[0], kPi)), 0, 1e-12);
+  EXPECT_LT(r.vartheta_m_error[0], 0.05);
+  EXPECT_GT(r.vartheta_m_error[0], 0.0);
+  EXPECT_LT(r.vartheta_m_error[1], 0.05);
+}
+
+TEST(ContactLocation, DiskHistogramIsUndefinedButCounts) {
+  ContactLocationHistogram h(LocationBins(0.0, 8, 2), 5);
+  h.begin_sample(0);
+  for (int k = 0; k < 10; ++k) h.add_angle(0.3 * k, 1.0, 0.5);
+  const LocationResult r = h.result();
+  EXPECT_EQ(r.weight, 10.0);
+  EXPECT_EQ(r.points, 10.0);
+  for (const double p : r.P) EXPECT_TRUE(std::isnan(p));
+  for (const double x : r.R) EXPECT_TRUE(std::isnan(x));
+  for (const double c : r.C) EXPECT_TRUE(std::isnan(c));
+  EXPECT_TRUE(std::isnan(r.P_side));
+}
+
+TEST(ContactLocation, BlocksFollowTheSampleNumberAndSaveLoadIsExact) {
+  const LocationBins bins(0.5, 5, 3);
+  ContactLocationHistogram a(bins, 3);
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(0, 1);
+  const auto fill = [&](ContactLocationHistogram& h, int s, std::mt19937_64& g) {
+    std::uniform_real_distribution<double> v(0, 1);
+    h.begin_sample(s);
+    for (int k = 0; k < 20; ++k) h.add_point(v(g) * bins.half_perimeter(), 1.0, v(g));
+    h.add_stretch(bins.flat_begin() + 0.1 * v(g), bins.flat_end() - 0.1 * v(g), 1.0, v(g));
+  };
+  for (int s = 0; s < 7; ++s) fill(a, s, rng);
+  EXPECT_EQ(a.result().blocks, 2u);  // 0-2, 3-5 complete; 6 open
+  EXPECT_THROW(a.begin_sample(6), Error);
+  ArrayMap saved;
+  a.save(saved, "loc/");
+  ContactLocationHistogram b(bins, 3);
+  b.load(saved, "loc/");
+  std::mt19937_64 rng_b = rng;
+  for (int s = 7; s < 12; ++s) fill(a, s, rng), fill(b, s, rng_b);
+  ArrayMap sa, sb;
+  a.save(sa, "");
+  b.save(sb, "");
+  EXPECT_EQ(sa, sb);
+  const LocationResult ra = a.result(), rb = b.result();
+  EXPECT_EQ(ra.P, rb.P);
+  EXPECT_EQ(ra.P_error, rb.P_error);
+  EXPECT_EQ(ra.C, rb.C);
+  EXPECT_EQ(ra.blocks, 4u);
+  ContactLocationHistogram other(LocationBins(0.5, 5, 4), 3);
+  EXPECT_THROW(other.load(saved, "loc/"), Error);
+  EXPECT_THROW(ContactLocationHistogram(bins, 1).add_point(0.1, 1, 1), Error);  // no sample
+  (void)u;
+}
+
+// Random configurations of nearly circular particles with isotropic orientations: contacts
+// fall uniformly on the surface.
+Configuration random_config(std::mt19937_64& rng, std::size_t n, double alpha, double phi) {
+  Configuration c = make_bidisperse(n, alpha, phi, 1.4);
+  c.box.gamma = 0.35;
+  std::uniform_real_distribution<double> u01(0, 1);
+  for (std::size_t p = 0; p < n; ++p) {
+    for (;;) {
+      c.x[p] = u01(rng) * c.box.L;
+      c.y[p] = (u01(rng) - 0.5) * c.box.L;
+      c.set_angle(p, 2 * kPi * u01(rng));
+      bool ok = true;
+      for (std::size_t q = 0; q < p && ok; ++q) {
+        double dx = c.x[p] - c.x[q], dy = c.y[p] - c.y[q];
+        c.box.nearest_image(dx, dy);
+        ok = !closest_points({dx, dy, c.ux[p], c.uy[p], c.ux[q], c.uy[q], c.A[p], c.A[q]}).crossed;
+      }
+      if (ok) break;
+    }
+  }
+  return c;
+}
+
+TEST(ContactLocation, StatisticalTinyAlphaSystemIsFlatByChiSquared) {
+  const double alpha = 1e-6;
+  ContactMeasurementOptions o;
+  o.cap_bins = 12;
+  o.flat_bins = 4;
+  o.block_samples = 4;
+  ContactMeasurement m(alpha, o), disks(0.0, o);
+  std::mt19937_64 rng(17);
+  for (int s = 0; s < 80; ++s) {
+    const Configuration c = random_config(rng, 256, alpha, 0.8);
+    NeighborList nl(0.3);
+    nl.build(c, 0.0);
+    m.observe(c, nl, s);
+    Configuration d = c;
+    for (std::size_t p = 0; p < d.size(); ++p) d.A[p] = 0;
+    disks.observe(d, nl, s);
+  }
+  const LocationResult r = m.location().result();
+  const LocationBins& bins = m.location().bins();
+  ASSERT_EQ(r.blocks, 20u);
+  EXPECT_GT(r.weight, 40000.0);
+  double chi2 = 0;
+  int dof = 0;
+  for (std::size_t k = 0; k < bins.size(); ++k) {
+    if (bins.is_flat(k)) continue;  // expected count W dlambda / H ~ 0.01: no chi^2 term
+    chi2 += std::pow((r.P[k] - 1) / r.P_error[k], 2);
+    ++dof;
+  }
+  EXPECT_LT(chi2, dof + 5 * std::sqrt(2.0 * dof) * 1.3);
+  // The flat side is 6e-7 of the perimeter: essentially no weight there.
+  EXPECT_LT(r.P_side * r.weight, 3.0);
+  // Disks: the same contacts, P undefined, counts kept.
+  const LocationResult dr = disks.location().result();
+  EXPECT_NEAR(dr.points, r.points, 4);
+  for (const double p : dr.P) EXPECT_TRUE(std::isnan(p));
+  for (const double c : dr.C) EXPECT_TRUE(std::isnan(c));
+}
+
+}  // namespace
+}  // namespace sphero

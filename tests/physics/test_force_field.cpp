@@ -1,0 +1,397 @@
+// Forces over pair lists: the fast (vectorised) kernel against the reference kernel on random dense
+// configurations, crossing detection, momentum and angular-momentum balance, the virial against the
+// contact arms, invariance under shifts, Lees-Edwards images and gamma -> gamma +- 1, and the
+// near-parallel pairs that the fast kernel hands to the contact law.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "random_configs.hpp"
+#include "sphero/forces/contact.hpp"
+#include "sphero/forces/force_field.hpp"
+
+namespace sphero {
+namespace {
+
+using Pairs = std::vector<std::int32_t>;
+
+ForceResult forces(const Configuration& c, const Pairs& a, const Pairs& b, KernelKind k,
+                   Extras e = Extras::Yes) {
+  ForceResult r;
+  compute_forces(c, a, b, k, e, r);
+  return r;
+}
+
+double max_abs(const std::vector<double>& v) {
+  double m = 0;
+  for (const double x : v) m = std::max(m, std::abs(x));
+  return m;
+}
+
+// Two results agree to `tol` relative to the largest force, torque, |energy| and |W| component.
+// Forces and torques are compared per particle against the largest one in the system (a particle's
+// sum can cancel to ~0, so its own size is no scale); the torque scale is at least the largest
+// force times the largest reach (disks have torques of pure rounding, ~1e-17).
+void expect_agree(const ForceResult& a, const ForceResult& b, double tol, const char* what,
+                  double reach = 1.0) {
+  ASSERT_EQ(a.fx.size(), b.fx.size());
+  const double fs = std::max(max_abs(a.fx), max_abs(a.fy));
+  const double ts = std::max(max_abs(a.tau), fs * reach);
+  for (std::size_t i = 0; i < a.fx.size(); ++i) {
+    ASSERT_NEAR(a.fx[i], b.fx[i], tol * fs) << what << " particle " << i;
+    ASSERT_NEAR(a.fy[i], b.fy[i], tol * fs) << what << " particle " << i;
+    ASSERT_NEAR(a.tau[i], b.tau[i], tol * ts) << what << " particle " << i;
+  }
+  EXPECT_NEAR(a.energy, b.energy, tol * std::abs(a.energy)) << what;
+  const double ws = std::max({std::abs(a.wxx), std::abs(a.wyy), std::abs(a.wxy), std::abs(a.wyx)});
+  EXPECT_NEAR(a.wxx, b.wxx, tol * ws) << what;
+  EXPECT_NEAR(a.wxy, b.wxy, tol * ws) << what;
+  EXPECT_NEAR(a.wyx, b.wyx, tol * ws) << what;
+  EXPECT_NEAR(a.wyy, b.wyy, tol * ws) << what;
+  EXPECT_EQ(a.contacts, b.contacts) << what;
+  EXPECT_EQ(a.deep_contacts, b.deep_contacts) << what;
+  EXPECT_NEAR(a.min_r_over_d, b.min_r_over_d, 1e-12) << what;
+  EXPECT_EQ(a.crossed_i, b.crossed_i) << what;
+  EXPECT_EQ(a.crossed_j, b.crossed_j) << what;
+}
+
+struct Case {
+  double alpha;
+  std::size_t N;
+  std::uint64_t seed;
+};
+
+// Dense random configurations (phi = 0.9, spines never crossing, overlaps up to r ~ 1e-3 d) with a
+// random strain coordinate in (-1/2, 1/2].
+Configuration dense(const Case& k) {
+  test::Rng rng(k.seed);
+  return test::random_configuration(k.N, k.alpha, 0.9, rng);
+}
+
+class KernelsAgree : public ::testing::TestWithParam<double> {};
+
+// Tolerance 1e-12 relative: the kernels evaluate the same formulas with different rounding
+// (squared vs rooted candidate distances, s (u x F) vs arm x F for the torques, the nearest image
+// with a precomputed gamma L); each pair differs by a few ulp, amplified by at most |d| / r in the
+// direction of n for the deepest contacts, and sums are taken in the same order.
+TEST_P(KernelsAgree, FastMatchesReferenceOnDenseRandomConfigurations) {
+  const double alpha = GetParam();
+  for (const Case k : {Case{alpha, 64, 101}, Case{alpha, 128, 102}, Case{alpha, 256, 103}}) {
+    const Configuration c = dense(k);
+    Pairs a, b;
+    test::all_pairs(c.size(), a, b);
+    const ForceResult ref = forces(c, a, b, KernelKind::Reference);
+    const ForceResult fast = forces(c, a, b, KernelKind::Fast);
+    expect_agree(ref, fast, 1e-12, "fast vs reference");
+    if (HasFatalFailure()) return;
+    EXPECT_FALSE(ref.crossed());
+    EXPECT_GT(ref.contacts, static_cast<long long>(k.N));  // dense: about 2+ contacts each
+    EXPECT_GT(ref.energy, 0.0);
+    // Without extras: the same forces and torques, bit for bit.
+    for (const KernelKind kind : {KernelKind::Reference, KernelKind::Fast}) {
+      const ForceResult with = kind == KernelKind::Fast ? fast : ref;
+      const ForceResult without = forces(c, a, b, kind, Extras::No);
+      EXPECT_EQ(without.fx, with.fx);
+      EXPECT_EQ(without.fy, with.fy);
+      EXPECT_EQ(without.tau, with.tau);
+    }
+    // Over a neighbour list (different pair order: rounding only).
+    NeighborList nl(0.3);
+    nl.build(c, 0.0);
+    ForceResult via_list;
+    compute_forces(c, nl, KernelKind::Fast, Extras::Yes, via_list);
+    expect_agree(ref, via_list, 1e-12, "neighbour list vs all pairs");
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Alphas, KernelsAgree, ::testing::Values(0.0, 0.01, 1.0, 4.0));
+
+// The contact types really occur in these configurations (otherwise the comparison above would
+// not exercise the side-to-side and tip paths).
+TEST(ForceField, DenseConfigurationsContainEveryContactType) {
+  // (At alpha = 0.01 nearly every closest point is a spine end: tip-to-tip dominates there.)
+  for (const double alpha : {1.0, 4.0}) {
+    const Configuration c = dense({alpha, 256, 104});
+    int n[3] = {0, 0, 0};
+    for (std::size_t i = 0; i < c.size(); ++i)
+      for (std::size_t j = i + 1; j < c.size(); ++j) {
+        double dx = c.x[i] - c.x[j], dy = c.y[i] - c.y[j];
+        c.box.nearest_image(dx, dy);
+        Contact ct;
+        if (evaluate_contact({dx, dy, c.ux[i], c.uy[i], c.ux[j], c.uy[j], c.A[i], c.A[j]}, c.R[i],
+                             c.R[j], ct) == ContactStatus::Touching)
+          ++n[static_cast<int>(ct.type)];
+      }
+    EXPECT_GT(n[0], 5) << alpha;
+    EXPECT_GT(n[1], 50) << alpha;
+    EXPECT_GT(n[2], 5) << alpha;
+  }
+}
+
+TEST(ForceField, CrossingDetectedByBothKernelsWithTheSamePair) {
+  for (const double alpha : {0.0, 1.0, 4.0}) {
+    Configuration c = dense({alpha, 128, 105});
+    Pairs a, b;
+    test::all_pairs(c.size(), a, b);
+    // Cross 90 with 17 (X through 17's centre; for disks: coincident centres), then 40 with 3.
+    // In the pair order of the list the first crossing is (3, 40).
+    for (const auto& [m, q] : {std::pair<std::size_t, std::size_t>{17, 90}, {3, 40}}) {
+      c.x[q] = c.x[m] + 0.1 * c.A[m] * c.ux[m];
+      c.y[q] = c.y[m] + 0.1 * c.A[m] * c.uy[m];
+      c.set_angle(q, c.theta[m] + 1.3);
+    }
+    // The first crossing in list order, by the independent test.
+    std::int32_t fi = -1, fj = -1;
+    for (std::size_t k = 0; k < a.size() && fi < 0; ++k) {
+      const bool crossed = alpha > 0 ? test::naive_pair_crossed(c, a[k], b[k])
+                                     : (c.x[a[k]] == c.x[b[k]] && c.y[a[k]] == c.y[b[k]]);
+      if (crossed) fi = a[k], fj = b[k];
+    }
+    ASSERT_GE(fi, 0);
+    const ForceResult ref = forces(c, a, b, KernelKind::Reference);
+    const ForceResult fast = forces(c, a, b, KernelKind::Fast);
+    EXPECT_TRUE(ref.crossed());
+    EXPECT_EQ(ref.crossed_i, fi) << alpha;
+    EXPECT_EQ(ref.crossed_j, fj) << alpha;
+    EXPECT_EQ(fast.crossed_i, fi) << alpha;
+    EXPECT_EQ(fast.crossed_j, fj) << alpha;
+    // Everything else still agrees (the crossed pairs contribute nothing to either).
+    expect_agree(ref, fast, 1e-12, "with crossings");
+    // Through the Lees-Edwards boundary: the crossing is found at the image.
+    Configuration moved = c;
+    moved.y[fj] += moved.box.L;
+    moved.x[fj] += moved.box.gamma * moved.box.L;
+    for (const KernelKind kind : {KernelKind::Reference, KernelKind::Fast}) {
+      const ForceResult r = forces(moved, a, b, kind);
+      EXPECT_EQ(r.crossed_i, fi) << alpha;
+      EXPECT_EQ(r.crossed_j, fj) << alpha;
+    }
+  }
+}
+
+TEST(ForceField, MomentumAndAngularMomentumBalance) {
+  for (const double alpha : {0.0, 0.01, 1.0, 4.0}) {
+    const Configuration c = dense({alpha, 256, 106});
+    Pairs a, b;
+    test::all_pairs(c.size(), a, b);
+    for (const KernelKind kind : {KernelKind::Reference, KernelKind::Fast}) {
+      const ForceResult r = forces(c, a, b, kind);
+      double sx = 0, sy = 0, mag = 0, st = 0, tmag = 0;
+      for (std::size_t i = 0; i < c.size(); ++i) {
+        sx += r.fx[i], sy += r.fy[i], mag += std::abs(r.fx[i]) + std::abs(r.fy[i]);
+        st += r.tau[i], tmag += std::abs(r.tau[i]);
+      }
+      // Each pair adds +F and -F: the total vanishes up to the rounding of the sums.
+      EXPECT_LT(std::abs(sx), 1e-14 * mag) << alpha;
+      EXPECT_LT(std::abs(sy), 1e-14 * mag) << alpha;
+      // Total torque balances the antisymmetric part of the virial:
+      // sum_i tau_i = -sum_pairs (r_i - r_j) x F_ij = -(wxy - wyx).
+      const double wa = std::abs(r.wxy) + std::abs(r.wyx);
+      EXPECT_NEAR(st + (r.wxy - r.wyx), 0.0, 1e-12 * (tmag + wa)) << alpha;
+    }
+  }
+}
+
+// p_el = W / L^2 must equal -(1/L^2) sum_i sum_j s_ij (x) F_ij from the contact arms: for each
+// contact, s_ij (x) F_ij + s_ji (x) F_ji = (s_ij - s_ji) (x) F_ij = -(r_i - r_j) (x) F_ij.
+TEST(ForceField, VirialEqualsMinusSumOfArmsTimesForces) {
+  for (const double alpha : {0.0, 0.01, 1.0, 4.0}) {
+    const Configuration c = dense({alpha, 128, 107});
+    Pairs a, b;
+    test::all_pairs(c.size(), a, b);
+    double p[2][2] = {{0, 0}, {0, 0}}, energy = 0;
+    long long contacts = 0;
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      const std::size_t i = a[k], j = b[k];
+      double dx = c.x[i] - c.x[j], dy = c.y[i] - c.y[j];
+      test::naive_nearest_image(c.box.L, c.box.gamma, dx, dy);
+      Contact ct;
+      if (evaluate_contact({dx, dy, c.ux[i], c.uy[i], c.ux[j], c.uy[j], c.A[i], c.A[j]}, c.R[i],
+                           c.R[j], ct) != ContactStatus::Touching)
+        continue;
+      ++contacts;
+      energy += ct.energy;
+      const double si[2] = {ct.arm_ix, ct.arm_iy}, sj[2] = {ct.arm_jx, ct.arm_jy};
+      const double F[2] = {ct.fx, ct.fy};
+      for (int u = 0; u < 2; ++u)
+        for (int v = 0; v < 2; ++v) p[u][v] -= si[u] * F[v] + sj[u] * (-F[v]);
+    }
+    const double L2 = c.box.L * c.box.L;
+    for (const KernelKind kind : {KernelKind::Reference, KernelKind::Fast}) {
+      const ForceResult r = forces(c, a, b, kind);
+      const double w[2][2] = {{r.wxx, r.wxy}, {r.wyx, r.wyy}};
+      const double scale = (std::abs(p[0][0]) + std::abs(p[1][1])) / L2;
+      // Arms are up to ~8 long and cancel to |r_i - r_j|: ~1e-15 relative per pair.
+      for (int u = 0; u < 2; ++u)
+        for (int v = 0; v < 2; ++v)
+          EXPECT_NEAR(w[u][v] / L2, p[u][v] / L2, 1e-12 * scale) << alpha << " " << u << v;
+      EXPECT_EQ(r.contacts, contacts);
+      EXPECT_NEAR(r.energy, energy, 1e-12 * energy);
+    }
+  }
+}
+
+// --- Invariances --------------------------------------------------------------------------------
+
+// The moved configuration differs from the original only by rounding of positions (~eps L with
+// L <= 60), which moves forces by ~1e-14 relative to their size and, through |d|/r at the deepest
+// contacts, at most ~1e-11.
+constexpr double kInvariantTol = 1e-10;
+
+void expect_invariant(const Configuration& c, const Configuration& moved, const char* what) {
+  Pairs a, b;
+  test::all_pairs(c.size(), a, b);
+  for (const KernelKind kind : {KernelKind::Reference, KernelKind::Fast}) {
+    const ForceResult r0 = forces(c, a, b, kind), r1 = forces(moved, a, b, kind);
+    expect_agree(r0, r1, kInvariantTol, what);
+    if (::testing::Test::HasFatalFailure()) return;
+  }
+}
+
+TEST(ForceField, InvariantUnderUniformShift) {
+  test::Rng rng(108);
+  for (const double alpha : {0.0, 0.01, 1.0, 4.0}) {
+    const Configuration c = dense({alpha, 128, 109});
+    for (int rep = 0; rep < 3; ++rep) {
+      Configuration moved = c;
+      const double sx = rng.uniform(-2, 2) * c.box.L, sy = rng.uniform(-2, 2) * c.box.L;
+      for (std::size_t i = 0; i < c.size(); ++i) moved.x[i] += sx, moved.y[i] += sy;
+      expect_invariant(c, moved, "shift, unwrapped");
+      moved.wrap_all();
+      expect_invariant(c, moved, "shift, wrapped");
+      if (HasFatalFailure()) return;
+    }
+  }
+}
+
+TEST(ForceField, InvariantUnderLeesEdwardsImages) {
+  test::Rng rng(110);
+  for (const double alpha : {0.0, 0.01, 1.0, 4.0}) {
+    const Configuration c = dense({alpha, 128, 111});
+    // Move a random half of the particles to their image one box up or down
+    // (y -> y +- L, x -> x +- gamma L), several boxes for some.
+    Configuration moved = c;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      if (rng.chance(0.5)) continue;
+      const double m = rng.chance(0.8) ? (rng.chance(0.5) ? 1.0 : -1.0) : 2.0;
+      moved.y[i] += m * c.box.L;
+      moved.x[i] += m * c.box.gamma * c.box.L + (rng.chance(0.3) ? c.box.L : 0.0);
+    }
+    expect_invariant(c, moved, "Lees-Edwards images");
+    moved.wrap_all();
+    expect_invariant(c, moved, "Lees-Edwards images, wrapped back");
+    // The particles near the top and bottom edges: put each at its image across the boundary.
+    Configuration edge = c;
+    int crossed_edge = 0;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      if (edge.y[i] > 0.3 * c.box.L) {
+        edge.y[i] -= c.box.L, edge.x[i] -= c.box.gamma * c.box.L, ++crossed_edge;
+      } else if (edge.y[i] < -0.3 * c.box.L) {
+        edge.y[i] += c.box.L, edge.x[i] += c.box.gamma * c.box.L, ++crossed_edge;
+      }
+    }
+    EXPECT_GT(crossed_edge, 10);
+    expect_invariant(c, edge, "edge particles across the boundary");
+    if (HasFatalFailure()) return;
+  }
+}
+
+TEST(ForceField, InvariantUnderGammaPlusMinusOne) {
+  for (const double alpha : {0.0, 0.01, 1.0, 4.0}) {
+    const Configuration c = dense({alpha, 128, 112});
+    for (const double shift : {1.0, -1.0, 2.0}) {
+      Configuration moved = c;
+      moved.box.gamma += shift;
+      expect_invariant(c, moved, "gamma + integer");
+      if (HasFatalFailure()) return;
+    }
+  }
+}
+
+// --- Near-parallel pairs ------------------------------------------------------------------------
+
+// Pairs of rods side by side, exactly parallel or turned by a tiny angle around the threshold
+// |sin| = 1e-8 of the midpoint rule, antiparallel, end to end, and across the Lees-Edwards
+// boundary, in an otherwise dilute system: both kernels must give the same forces as the contact
+// law pair by pair.
+TEST(ForceField, NearParallelPairsHandledIdentically) {
+  Configuration c = make_bidisperse(64, 2.0, 0.05, 1.4);
+  c.box.gamma = 0.37;
+  const double L = c.box.L;
+  test::Rng rng(113);
+  for (std::size_t i = 0; i < c.size(); ++i) {  // dilute background on a grid: no contacts
+    c.x[i] = (static_cast<double>(i % 8) + 0.5) * L / 8;
+    c.y[i] = (static_cast<double>(i / 8) + 0.5) * L / 8 - 0.5 * L;
+    c.set_angle(i, rng.uniform(-kPi, kPi));
+  }
+  // (tilt, offset along, offset across, antiparallel?) of the pair of particles 2k, 2k+1 (all
+  // small: A = 1, d = 1).
+  struct Spec {
+    double tilt, along, across;
+    bool anti;
+  };
+  const Spec specs[] = {
+      {0.0, 0.4, 0.9, false},   {0.0, -0.3, 0.95, true}, {5e-9, 0.2, 0.8, false},
+      {-5e-9, 0.7, 0.95, true}, {2e-8, 0.3, 0.9, false}, {-2e-8, -0.5, 0.93, false},
+      {1e-7, 0.1, 0.85, true},  {0.0, 2.5, 0.2, false},  {0.0, 0.0, 0.6, false},
+      {1e-12, 1.2, 0.7, false}, {0.0, 0.5, 0.9, false}};
+  std::size_t slot = 0;
+  for (const Spec& s : specs) {
+    const std::size_t i = 2 * slot, j = 2 * slot + 1;
+    const bool across_boundary = slot == 10;
+    ++slot;
+    const double th = rng.uniform(-kPi, kPi);
+    c.set_angle(i, th);
+    const test::Vec u{std::cos(th), std::sin(th)}, n{-u.y, u.x};
+    test::Vec rj = test::Vec{c.x[i], c.y[i]} + s.along * u + s.across * n;
+    if (across_boundary) {  // put i just below the top edge and j's image across it
+      c.y[i] = 0.5 * L - 0.2;
+      rj = test::Vec{c.x[i], c.y[i]} + s.along * u + s.across * n;
+    }
+    c.x[j] = rj.x, c.y[j] = rj.y;
+    c.set_angle(j, th + s.tilt + (s.anti ? kPi : 0.0));
+    if (s.tilt == 0.0) {  // exactly parallel: copy u (cos/sin of th + pi are not exactly -u)
+      c.ux[j] = s.anti ? -c.ux[i] : c.ux[i];
+      c.uy[j] = s.anti ? -c.uy[i] : c.uy[i];
+    }
+  }
+  c.wrap_all();
+  Pairs a, b;
+  test::all_pairs(c.size(), a, b);
+  const ForceResult ref = forces(c, a, b, KernelKind::Reference);
+  const ForceResult fast = forces(c, a, b, KernelKind::Fast);
+  ASSERT_FALSE(ref.crossed());
+  // The special pairs go through the same contact law in both kernels: bit-level agreement of
+  // those contributions; 1e-14 covers the ordinary pairs.
+  expect_agree(ref, fast, 1e-14, "near-parallel pairs");
+  // Pair by pair against the contact law.
+  int midpoint = 0, side = 0;
+  for (std::size_t k = 0; k < slot; ++k) {
+    const std::size_t i = 2 * k, j = 2 * k + 1;
+    double dx = c.x[i] - c.x[j], dy = c.y[i] - c.y[j];
+    c.box.nearest_image(dx, dy);
+    Contact ct;
+    ASSERT_EQ(evaluate_contact({dx, dy, c.ux[i], c.uy[i], c.ux[j], c.uy[j], c.A[i], c.A[j]}, c.R[i],
+                               c.R[j], ct),
+              ContactStatus::Touching)
+        << k;
+    midpoint += ct.parallel_midpoint;
+    side += ct.type == ContactType::SideToSide;
+    for (const ForceResult* r : {&ref, &fast}) {
+      EXPECT_NEAR(r->fx[i], ct.fx, 1e-15) << k;
+      EXPECT_NEAR(r->fy[i], ct.fy, 1e-15) << k;
+      EXPECT_NEAR(r->fx[j], -ct.fx, 1e-15) << k;
+      EXPECT_NEAR(r->tau[i], ct.torque_i, 1e-14) << k;
+      EXPECT_NEAR(r->tau[j], ct.torque_j, 1e-14) << k;
+    }
+  }
+  EXPECT_GE(midpoint, 6);  // tilts 0 and +-5e-9, 1e-12 side by side
+  EXPECT_GE(side, 9);
+  EXPECT_EQ(ref.contacts, static_cast<long long>(slot));
+}
+
+}  // namespace
+}  // namespace sphero

@@ -1,0 +1,480 @@
+// The Heun integrator under Lees-Edwards shear (SPEC section 1, "Dissipation and motion"):
+// (a) its neighbour list never misses a touching pair, at either stage, through several strain
+//     wraps at high density (brute force over all pairs at every stage);
+// (b) it does not rebuild needlessly (builds per unit strain against the rebuild bound);
+// (c) fast and reference kernels give close trajectories, each kernel bit-for-bit reproducible;
+// (d) an observer does not change the trajectory (bitwise);
+// (e) crossed spines and non-finite state stop the run with a RunError naming the particles, the
+//     step and the strain;
+// (f) the second stage sees the unwrapped predictor x* = x + dt k1 at gamma + gdot dt, and the
+//     step is x + dt (k1 + k2)/2, wrapped only at the end (an independent re-computation).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sphero/core/error.hpp"
+#include "sphero/dynamics/heun_integrator.hpp"
+#include "sphero/dynamics/initial_state.hpp"
+#include "sphero/forces/contact.hpp"
+#include "sphero/geometry/neighbor_list.hpp"
+#include "sphero/measure/sampler.hpp"
+
+namespace sphero {
+namespace {
+
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+bool same_bits(const DynamicState& a, const DynamicState& b) {
+  const Configuration &p = a.config, &q = b.config;
+  return same_bits(p.x, q.x) && same_bits(p.y, q.y) && same_bits(p.ux, q.ux) &&
+         same_bits(p.uy, q.uy) && same_bits(p.theta, q.theta) && p.box.gamma == q.box.gamma &&
+         a.strain == b.strain && a.step == b.step && same_bits(a.dnx, b.dnx) &&
+         same_bits(a.dny, b.dny) && same_bits(a.list_ref.x, b.list_ref.x) &&
+         a.list_ref.builds == b.list_ref.builds;
+}
+
+// Smallest even N whose box passes the nearest-image rule (computed here, not by validate_box).
+std::size_t smallest_n(double alpha, double phi, double skin = 0.3) {
+  for (std::size_t n = 2;; n += 2) {
+    const Configuration c = make_bidisperse(n, alpha, phi, 1.4);
+    if (c.box.L >= NeighborList::min_box_length(c.max_reach(), skin)) return n;
+  }
+}
+
+Configuration relaxed(double alpha, double phi, std::size_t N, std::uint64_t seed) {
+  PlacementParams pp;
+  pp.N = N, pp.alpha = alpha, pp.phi = phi, pp.seed = seed;
+  Configuration c = random_placement(pp);
+  startup_relaxation(c, RelaxParams{});
+  return c;
+}
+
+// Whole numbers in a message (so that "particle 3" is not matched by "13").
+bool mentions(const std::string& m, long long v) {
+  const std::string s = std::to_string(v);
+  for (std::size_t p = m.find(s); p != std::string::npos; p = m.find(s, p + 1)) {
+    const bool left =
+        p == 0 || !(std::isdigit(static_cast<unsigned char>(m[p - 1])) || m[p - 1] == '.');
+    const std::size_t e = p + s.size();
+    const bool right =
+        e == m.size() ||
+        !(std::isdigit(static_cast<unsigned char>(m[e])) ||
+          (m[e] == '.' && e + 1 < m.size() && std::isdigit(static_cast<unsigned char>(m[e + 1]))));
+    if (left && right) return true;
+  }
+  return false;
+}
+// The number after the first occurrence of `key` in m (NaN when absent).
+double number_after(const std::string& m, const std::string& key) {
+  const std::size_t p = m.find(key);
+  if (p == std::string::npos) return std::numeric_limits<double>::quiet_NaN();
+  return std::strtod(m.c_str() + p + key.size(), nullptr);
+}
+
+// --- (a) the list never misses a contact --------------------------------------------------------
+
+using PairSet = std::set<std::pair<std::int32_t, std::int32_t>>;
+
+struct ContactAudit {
+  long long stages = 0, touching = 0, missed = 0, crossed = 0, outside = 0;
+};
+
+// Touching pairs by brute force over all pairs (nearest image, the contact law) against the list.
+void audit(const Configuration& c, const NeighborList& nl, ContactAudit& a) {
+  PairSet listed;
+  for (std::size_t k = 0; k < nl.size(); ++k) listed.insert({nl.first()[k], nl.second()[k]});
+  ++a.stages;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if (c.y[i] < -0.5 * c.box.L || c.y[i] >= 0.5 * c.box.L) ++a.outside;
+    for (std::size_t j = i + 1; j < c.size(); ++j) {
+      double dx = c.x[i] - c.x[j], dy = c.y[i] - c.y[j];
+      c.box.nearest_image(dx, dy);
+      Contact ct;
+      const ContactStatus st = evaluate_contact(
+          {dx, dy, c.ux[i], c.uy[i], c.ux[j], c.uy[j], c.A[i], c.A[j]}, c.R[i], c.R[j], ct);
+      if (st == ContactStatus::Apart) continue;
+      if (st == ContactStatus::Crossed) ++a.crossed;
+      ++a.touching;
+      if (!listed.count({std::int32_t(i), std::int32_t(j)})) ++a.missed;
+    }
+  }
+}
+
+struct DenseCase {
+  double alpha, phi;
+  std::size_t N;
+  double gdot;
+};
+
+class ListNeverMisses : public ::testing::TestWithParam<DenseCase> {};
+
+TEST_P(ListNeverMisses, AtEveryStageThroughSeveralStrainWraps) {
+  const DenseCase k = GetParam();
+  const std::size_t N = k.N ? k.N : smallest_n(k.alpha, k.phi);
+  Configuration c = relaxed(k.alpha, k.phi, N, 42);
+  IntegratorParams p;
+  p.gdot = k.gdot;
+  HeunIntegrator h(p, c);
+  ContactAudit a;
+  h.set_stage_hook([&](const Configuration& cc, const NeighborList& nl, int) { audit(cc, nl, a); });
+  const double strain = 2.6;  // gamma wraps twice at least
+  const long long steps = std::llround(strain / (p.gdot * p.dt));
+  int wraps = 0;
+  double prev = h.configuration().box.gamma;
+  for (long long s = 0; s < steps; ++s) {
+    h.step();
+    if (h.configuration().box.gamma < prev) ++wraps;
+    prev = h.configuration().box.gamma;
+  }
+  std::cout << "alpha " << k.alpha << " phi " << k.phi << " N " << N << " gdot " << k.gdot << ": "
+            << a.stages << " stages, " << a.touching << " touching pairs checked, " << a.missed
+            << " missed, " << h.list_builds() << " list builds, " << wraps << " wraps, "
+            << a.outside << " predictor positions outside the cell\n";
+  EXPECT_EQ(a.stages, 2 * steps);
+  EXPECT_EQ(a.missed, 0);
+  EXPECT_EQ(a.crossed, 0);
+  EXPECT_GE(wraps, 2);
+  EXPECT_GT(a.touching, 5 * a.stages);  // dense: the check is not vacuous
+  EXPECT_GT(h.list_builds(), 10);
+}
+
+// Smallest N (the list falls back to all pairs within range: the rebuild criterion is tested), and
+// N large enough for a 3 x 3 cell grid (the sheared cell search is tested too).
+INSTANTIATE_TEST_SUITE_P(Dense, ListNeverMisses,
+                         ::testing::Values(DenseCase{0.01, 0.85, 0, 0.1},
+                                           DenseCase{4.0, 0.90, 0, 0.05},
+                                           DenseCase{0.01, 0.85, 24, 0.1},
+                                           DenseCase{4.0, 0.90, 64, 0.05}));
+
+// --- (b) rebuilds are not needless ---------------------------------------------------------------
+
+// Between builds the list bound grows by dgamma r_c (affine shear of pairs up to r_c apart) plus
+// the sweep of the two fastest particles. In pure host flow a rod turns at most at rate
+// gdot (1 + e)/2, so its tip sweeps at most A_max (1 + e)/2 per unit strain: one build per
+//   skin / (r_c + (1 + e) A_max)     (r_c = 2 (A + R)_max + skin)
+// of strain, and no fewer than one per skin / r_c.
+TEST(ListRebuilds, PureHostFlowRebuildsAsTheBoundDictates) {
+  const double alpha = 1.0, skin = 0.3;
+  const int n = 6;
+  const double a = 2 * (1 + alpha) * 0.7 + 1.0;
+  Configuration c;
+  c.resize(n * n);
+  c.box.L = n * a;
+  for (int i = 0; i < n * n; ++i) {
+    c.R[i] = i % 2 ? 0.7 : 0.5;
+    c.A[i] = alpha * c.R[i];
+    c.x[i] = (i % n + 0.5) * a;
+    c.y[i] = (i / n + 0.5) * a - 0.5 * c.box.L;
+    c.set_angle(i, 0.7 * i);
+  }
+  IntegratorParams p;
+  p.gdot = 0.1;  // isolated motion depends only on strain
+  p.skin = skin;
+  HeunIntegrator h(p, c);
+  const long long b0 = h.list_builds();
+  const double strain = 20;
+  for (long long s = 0; s < std::llround(strain / (p.gdot * p.dt)); ++s) h.step();
+  const double per_strain = double(h.list_builds() - b0) / strain;
+  const double rc = 2 * c.max_reach() + skin, e = h.mobility().anisotropy[0];
+  const double hi = (rc + (1 + e) * c.max_A()) / skin, lo = rc / skin;
+  std::cout << "pure host flow: " << per_strain << " builds per unit strain (bound range " << lo
+            << " .. " << hi << ")\n";
+  EXPECT_LE(per_strain, hi * 1.02 + 1.0 / strain);  // 2%: the (1 + dgamma) factor of the bound
+  EXPECT_GE(per_strain, lo - 1.0 / strain);
+  EXPECT_EQ(h.neighbor_list().size(), 0u);
+}
+
+TEST(ListRebuilds, RelaxedDenseStateAtLowShearRate) {
+  const double alpha = 1.0, phi = 0.8, skin = 0.3;
+  const std::size_t N = smallest_n(alpha, phi) + 4;
+  IntegratorParams p;
+  p.gdot = 1e-4;
+  p.skin = skin;
+  HeunIntegrator h(p, relaxed(alpha, phi, N, 8));
+  for (int s = 0; s < 20000; ++s) h.step();  // t = 400: the start-up overlaps have relaxed
+  const long long b0 = h.list_builds();
+  const double s0 = h.strain();
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int s = 0; s < 250000; ++s) h.step();  // strain 0.5
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double strain = h.strain() - s0;
+  const double per_strain = double(h.list_builds() - b0) / strain;
+  const double rc = 2 * h.configuration().max_reach() + skin;
+  const double e = h.mobility().anisotropy[0];
+  const double affine = (rc + (1 + e) * h.configuration().max_A()) / skin;
+  std::cout << "N " << N << " alpha " << alpha << " phi " << phi << " gdot 1e-4: " << per_strain
+            << " list builds per unit strain (pure host flow: " << affine << "; " << secs
+            << " s for 250000 steps)\n";
+  RecordProperty("builds_per_unit_strain", std::to_string(per_strain));
+  // Non-affine motion (rattling, rearrangements) adds to the host flow's rate: allow twice the
+  // pure-flow rate. A criterion that rebuilt on the mean flow or on every step would give
+  // ~r_c / skin per 0.02 strain or 5000 per unit strain.
+  EXPECT_LE(per_strain, 2 * affine);
+  EXPECT_GE(per_strain, rc / skin * 0.9);
+}
+
+// --- (c) kernels and reproducibility
+// --------------------------------------------------------------
+
+DynamicState run_steps(const Configuration& c, KernelKind kind, long long steps,
+                       StepObserver* obs = nullptr) {
+  IntegratorParams p;
+  p.gdot = 1e-2;
+  p.kernel = kind;
+  HeunIntegrator h(p, c);
+  for (long long s = 0; s < steps; ++s) h.step(obs);
+  return h.state();
+}
+
+TEST(HeunKernels, FastAndReferenceAgreeCloselyAndEachIsBitReproducible) {
+  for (const double alpha : {0.01, 1.0, 4.0}) {
+    const Configuration c = relaxed(alpha, 0.88, 64, 77);
+    const long long steps = 1000;
+    const DynamicState f1 = run_steps(c, KernelKind::Fast, steps);
+    const DynamicState f2 = run_steps(c, KernelKind::Fast, steps);
+    const DynamicState r1 = run_steps(c, KernelKind::Reference, steps);
+    const DynamicState r2 = run_steps(c, KernelKind::Reference, steps);
+    EXPECT_TRUE(same_bits(f1, f2));
+    EXPECT_TRUE(same_bits(r1, r2));
+    double dmax = 0, umax = 0;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      double dx = f1.config.x[i] - r1.config.x[i], dy = f1.config.y[i] - r1.config.y[i];
+      f1.config.box.nearest_image(dx, dy);
+      dmax = std::max(dmax, std::hypot(dx, dy));
+      umax = std::max({umax, std::abs(f1.config.ux[i] - r1.config.ux[i]),
+                       std::abs(f1.config.uy[i] - r1.config.uy[i])});
+    }
+    std::cout << "alpha " << alpha << ": fast vs reference after " << steps << " steps: max |dr| "
+              << dmax << ", max |du| " << umax << "\n";
+    // The kernels differ by rounding (1e-16 relative per force); over 1000 overdamped steps the
+    // differences grow at most by the (modest) short-time Lyapunov factor: 1e-9 is ample, and
+    // any difference in the physics (a force, a torque, a missing pair) would give >> 1e-6.
+    EXPECT_LT(dmax, 1e-9);
+    EXPECT_LT(umax, 1e-9);
+    EXPECT_EQ(f1.config.box.gamma, r1.config.box.gamma);
+  }
+}
+
+// --- (d) observing does not perturb -------------------------------------------------------------
+
+TEST(HeunObserver, MeasuringEveryStepLeavesTheTrajectoryBitwiseUnchanged) {
+  const Configuration c = relaxed(1.0, 0.88, 64, 5);
+  IntegratorParams p;
+  p.gdot = 1e-2;
+  HeunIntegrator plain(p, c);
+  HeunIntegrator watched(p, c);
+  Sampler smp(watched.mobility(), p.gdot, 1.0, ContactMeasurementOptions{});
+  for (int s = 0; s < 1500; ++s) {
+    plain.step();
+    watched.step(&smp);
+  }
+  EXPECT_TRUE(same_bits(plain.state(), watched.state()));
+  EXPECT_EQ(smp.series().rows(), 1500u);
+  EXPECT_EQ(plain.list_builds(), watched.list_builds());
+}
+
+// --- (e) crossing and non-finite state ---------------------------------------------------------
+
+// Six rods (alpha = 4, R = 0.5) in a big box; 0, 1, 2 and 4 far away from everything. Rod 3
+// (horizontal, at y = 0.3) is carried by the flow towards rod 5 (at y = -0.3, leaning back at
+// 2.1 rad); at gdot = 5 their relative velocity, gdot 0.6 = 3, is far above what the contact force
+// can drive (1 / (d Area) ~ 0.2), and the finite barrier gives way: rod 5 turns towards the flow
+// and rod 3 is pushed into it after a strain of ~6.
+Configuration six_rods() {
+  Configuration c;
+  c.resize(6);
+  c.box.L = 40;
+  for (std::size_t i = 0; i < 6; ++i) c.R[i] = 0.5, c.A[i] = 2.0;
+  c.x = {30, 30, 5, 9, 5, 14.5};
+  c.y = {15, -15, 15, 0.3, -15, -0.3};
+  c.theta.assign(6, 0.0);
+  for (std::size_t i = 0; i < 6; ++i) c.set_angle(i, i == 5 ? 2.1 : 0.0);
+  return c;
+}
+
+TEST(HeunCrossing, RodsPushedThroughEachOtherStopTheRunNamingPairStepAndStrain) {
+  IntegratorParams p;
+  p.gdot = 5.0;
+  HeunIntegrator h(p, six_rods());
+  bool thrown = false;
+  for (int s = 0; s < 500 && !thrown; ++s) {
+    try {
+      h.step();
+    } catch (const RunError& e) {
+      thrown = true;
+      const std::string m = e.what();
+      std::cout << m << "\n";
+      EXPECT_TRUE(mentions(m, 3)) << m;
+      EXPECT_TRUE(mentions(m, 5)) << m;
+      EXPECT_FALSE(mentions(m, 0) || mentions(m, 4)) << m;
+      EXPECT_NE(m.find("cross"), std::string::npos) << m;
+      EXPECT_EQ(e.step(), h.steps());
+      EXPECT_EQ(e.strain(), h.strain());
+      EXPECT_GT(e.step(), 0);
+      EXPECT_EQ(number_after(m, "step "), double(e.step())) << m;
+      EXPECT_NEAR(number_after(m, "strain "), e.strain(), 1e-12) << m;
+    }
+  }
+  EXPECT_TRUE(thrown) << "rods were pushed through each other without an error";
+  // Nothing non-finite leaked into the state.
+  for (std::size_t i = 0; i < 6; ++i) EXPECT_TRUE(std::isfinite(h.configuration().x[i]));
+}
+
+TEST(HeunCrossing, ACrossedStartIsRefusedAtTheFirstStep) {
+  Configuration c = six_rods();
+  c.x[5] = 9.5, c.y[5] = 0.6;  // rod 5 vertical through the middle of rod 3: an X
+  c.set_angle(5, 0.5 * kPi);
+  IntegratorParams p;
+  p.gdot = 1e-3;
+  HeunIntegrator h(p, c, 1.25, 40);
+  try {
+    h.step();
+    FAIL() << "crossed spines were not detected";
+  } catch (const RunError& e) {
+    const std::string m = e.what();
+    EXPECT_TRUE(mentions(m, 3) && mentions(m, 5)) << m;
+    EXPECT_EQ(e.step(), 40);
+    EXPECT_EQ(e.strain(), 1.25);
+    EXPECT_EQ(number_after(m, "step "), 40.0) << m;
+    EXPECT_EQ(number_after(m, "strain "), 1.25) << m;
+  }
+}
+
+class NonFinite : public ::testing::TestWithParam<int> {};
+
+TEST_P(NonFinite, StateIsRefusedAtTheNextStepNamingTheParticle) {
+  const int which = GetParam();  // 0: x, 1: y, 2: ux, 3: inf in uy
+  const Configuration c = relaxed(1.0, 0.85, 64, 9);
+  IntegratorParams p;
+  p.gdot = 1e-2;
+  HeunIntegrator h0(p, c);
+  for (int s = 0; s < 10; ++s) h0.step();
+  DynamicState st = h0.state();
+  const std::size_t bad = 37;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (which == 0) st.config.x[bad] = nan;
+  if (which == 1) st.config.y[bad] = nan;
+  if (which == 2) st.config.ux[bad] = nan;
+  if (which == 3) st.config.uy[bad] = std::numeric_limits<double>::infinity();
+  HeunIntegrator h(p, st);
+  try {
+    h.step();
+    FAIL() << "a non-finite state was integrated silently";
+  } catch (const RunError& e) {
+    const std::string m = e.what();
+    EXPECT_TRUE(mentions(m, long(bad))) << m;
+    EXPECT_NE(m.find("non-finite"), std::string::npos) << m;
+    EXPECT_EQ(e.step(), 10);
+    EXPECT_EQ(number_after(m, "step "), 10.0) << m;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Fields, NonFinite, ::testing::Values(0, 1, 2, 3));
+
+// --- (f) the stages ---------------------------------------------------------------------------
+
+TEST(HeunStages, SecondStageIsTheUnwrappedPredictorAndTheStepIsHeun) {
+  const Configuration c0 = relaxed(1.0, 0.86, smallest_n(1.0, 0.86) + 6, 13);
+  IntegratorParams p;
+  p.gdot = 0.05;
+  HeunIntegrator h(p, c0);
+  const std::size_t n = c0.size();
+  const double dt = p.dt, gdot = p.gdot;
+  // Own rates: dr/dt = gdot y xhat + F / Area, dtheta/dt = -gdot (1 - e cos 2th)/2 + tau/(I Area).
+  auto rates = [&](const Configuration& c, const NeighborList& nl, std::vector<double>& vx,
+                   std::vector<double>& vy, std::vector<double>& w) {
+    ForceResult f;
+    compute_forces(c, nl, p.kernel, Extras::No, f);
+    vx.resize(n), vy.resize(n), w.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Shape s = c.shape(i);
+      const double e = s.inertia_difference() / s.inertia_sum();
+      const double c2 = c.ux[i] * c.ux[i] - c.uy[i] * c.uy[i];
+      vx[i] = gdot * c.y[i] + f.fx[i] / s.area();
+      vy[i] = f.fy[i] / s.area();
+      w[i] = -0.5 * gdot * (1 - e * c2) + f.tau[i] / (s.inertia_sum() * s.area());
+    }
+  };
+  Configuration start;
+  std::vector<double> v1x, v1y, w1, v2x, v2y, w2;
+  long long stage2 = 0, unwrapped = 0;
+  double worst_pred = 0;
+  h.set_stage_hook([&](const Configuration& c, const NeighborList& nl, int stage) {
+    if (stage == 1) {
+      EXPECT_EQ(&c, &h.configuration());
+      start = c;
+      rates(c, nl, v1x, v1y, w1);
+      return;
+    }
+    ++stage2;
+    Box b = start.box;
+    b.advance_strain(gdot * dt);
+    EXPECT_EQ(c.box.gamma, b.gamma);
+    EXPECT_EQ(c.box.L, b.L);
+    bool outside = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      // x* = x + dt k1 (rates independently computed: agreement to rounding, 1e-13 absolute)
+      worst_pred = std::max({worst_pred, std::abs(c.x[i] - (start.x[i] + dt * v1x[i])),
+                             std::abs(c.y[i] - (start.y[i] + dt * v1y[i]))});
+      const double th = std::atan2(start.uy[i], start.ux[i]) + dt * w1[i];
+      EXPECT_NEAR(c.ux[i], std::cos(th), 1e-13);
+      EXPECT_NEAR(c.uy[i], std::sin(th), 1e-13);
+      if (c.x[i] < 0 || c.x[i] >= c.box.L || c.y[i] < -0.5 * c.box.L || c.y[i] >= 0.5 * c.box.L)
+        outside = true;
+    }
+    if (outside) ++unwrapped;
+    rates(c, nl, v2x, v2y, w2);
+  });
+  long long checked = 0;
+  for (int s = 0; s < 3000; ++s) {
+    h.step();
+    // x_new = wrap(x + dt (k1 + k2)/2) with gamma_new.
+    const Configuration& c = h.configuration();
+    for (std::size_t i = 0; i < n; ++i) {
+      double x = start.x[i] + 0.5 * dt * (v1x[i] + v2x[i]);
+      double y = start.y[i] + 0.5 * dt * (v1y[i] + v2y[i]);
+      double dx = c.x[i] - x, dy = c.y[i] - y;
+      // Undo the wrap: a multiple of L in y with the matching gamma_new L shift in x, and a
+      // multiple of L in x.
+      const double k = std::round(dy / c.box.L);
+      dy -= k * c.box.L;
+      dx -= k * c.box.gamma * c.box.L;
+      if (k != 0) ++checked;
+      dx -= c.box.L * std::round(dx / c.box.L);
+      ASSERT_NEAR(dx, 0.0, 1e-12) << "step " << s << " particle " << i;
+      ASSERT_NEAR(dy, 0.0, 1e-12) << "step " << s << " particle " << i;
+      ASSERT_GE(c.y[i], -0.5 * c.box.L);
+      ASSERT_LT(c.y[i], 0.5 * c.box.L);
+      ASSERT_GE(c.x[i], 0.0);
+      ASSERT_LT(c.x[i], c.box.L);
+      const double th = std::atan2(start.uy[i], start.ux[i]) + 0.5 * dt * (w1[i] + w2[i]);
+      ASSERT_NEAR(c.ux[i], std::cos(th), 1e-13);
+      ASSERT_NEAR(c.uy[i], std::sin(th), 1e-13);
+      ASSERT_NEAR(c.theta[i] - start.theta[i], 0.5 * dt * (w1[i] + w2[i]), 1e-13);
+    }
+  }
+  std::cout << stage2 << " second stages, " << unwrapped
+            << " with a predictor outside the central cell, " << checked
+            << " Lees-Edwards wraps of a particle checked; max |x* - (x + dt k1)| = " << worst_pred
+            << "\n";
+  EXPECT_EQ(stage2, 3000);
+  EXPECT_LT(worst_pred, 1e-12);
+  EXPECT_GT(unwrapped, 0);  // the unwrapped predictor was exercised
+  EXPECT_GT(checked, 0);    // and so was the final Lees-Edwards wrap
+}
+
+}  // namespace
+}  // namespace sphero

@@ -1,0 +1,157 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "sphero/core/error.hpp"
+#include "sphero/geometry/shape.hpp"
+#include "sphero/measure/orientation.hpp"
+
+namespace sphero {
+namespace {
+
+// Angles from the isolated-particle density P(theta) = sqrt(1 - e^2) / (pi (1 - e cos 2 theta)):
+// the phase psi of the tumbling orbit is uniform in time, tan theta = sqrt((1-e)/(1+e)) tan psi.
+double jeffery_angle(double e, double psi) {
+  return std::atan2(std::sqrt(1 - e) * std::sin(psi), std::sqrt(1 + e) * std::cos(psi));
+}
+// Its cumulative distribution on [-pi/2, pi/2): psi(theta) / pi + 1/2.
+double jeffery_cdf(double e, double theta) {
+  return std::atan2(std::sqrt(1 + e) * std::sin(theta), std::sqrt(1 - e) * std::cos(theta)) / kPi +
+         0.5;
+}
+
+TEST(Orientation, StatisticalJefferyAnglesGiveTheIsolatedOrderAndDensity) {
+  const double e = Shape{0.5, 2.0}.anisotropy();  // alpha = 4
+  ASSERT_GT(e, 0.5);
+  const int bins = 36, samples = 4000, per = 50;
+  OrientationHistogram h(bins, 40);
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> u(0, kPi);
+  for (int s = 0; s < samples; ++s) {
+    h.begin_sample(s);
+    for (int k = 0; k < per; ++k) h.add_angle(jeffery_angle(e, u(rng)) + kPi * (k % 3));
+  }
+  const OrientationResult r = h.result();
+  ASSERT_EQ(r.blocks, 100u);
+  const double n = double(samples) * per;
+  EXPECT_EQ(r.count, n);
+  // S2 = (1 - sqrt(1 - e^2)) / e along the flow, within 4 standard errors; the errors themselves
+  // near the exact standard error sqrt(var(cos 2 theta) / n) (block estimate: ~7% noise).
+  const double S2 = isolated_nematic_order(e);
+  const double c4 = std::pow(S2, 2);  // <cos 4 theta> of this density is S2^2
+  const double se_cos = std::sqrt((0.5 * (1 + c4) - S2 * S2) / n);
+  const double se_sin = std::sqrt(0.5 * (1 - c4) / n);
+  EXPECT_NEAR(r.S2, S2, 4 * r.S2_error);
+  EXPECT_NEAR(r.S2_error / se_cos, 1.0, 0.3);
+  EXPECT_NEAR(r.theta2, 0.0, 4 * r.theta2_error);
+  EXPECT_NEAR(r.theta2_error / (se_sin / (2 * S2)), 1.0, 0.3);
+
+  // The histogram against the exact mean density of each bin, with its block errors.
+  const std::vector<double> edges = h.edges();
+  double chi2 = 0, chi2_flat = 0, integral = 0;
+  for (int k = 0; k < bins; ++k) {
+    const double a = edges[std::size_t(k)], b = edges[std::size_t(k) + 1];
+    const double exact = (jeffery_cdf(e, b) - jeffery_cdf(e, a)) / (b - a);
+    const double sigma = r.P_error[std::size_t(k)];
+    chi2 += std::pow((r.P[std::size_t(k)] - exact) / sigma, 2);
+    chi2_flat += std::pow((r.P[std::size_t(k)] - 1 / kPi) / sigma, 2);
+    integral += r.P[std::size_t(k)] * (b - a);
+  }
+  EXPECT_NEAR(integral, 1.0, 1e-12);
+  EXPECT_LT(chi2, bins + 5 * std::sqrt(2.0 * bins) * 1.2);
+  EXPECT_GT(chi2_flat, 100 * bins);  // a wrong density is seen at once
+}
+
+TEST(Orientation, NematicOrderOfHandBuiltSamples) {
+  Configuration c;
+  c.resize(4);
+  for (std::size_t i = 0; i < 4; ++i) c.set_angle(i, kPi / 6 + double(i % 2) * kPi);  // +u and -u
+  NematicOrder o = nematic_order(c);
+  EXPECT_NEAR(o.S2, 1.0, 1e-15);
+  EXPECT_NEAR(o.theta2, kPi / 6, 1e-15);
+  c.set_angle(0, 100 * kPi / 180);
+  c.set_angle(1, 100 * kPi / 180 + kPi);
+  c.set_angle(2, -80 * kPi / 180);
+  c.set_angle(3, 100 * kPi / 180 - 4 * kPi);
+  o = nematic_order(c);
+  EXPECT_NEAR(o.S2, 1.0, 1e-14);
+  EXPECT_NEAR(o.theta2, -80 * kPi / 180, 1e-14);  // folded into [-pi/2, pi/2)
+  c.set_angle(0, 0);
+  c.set_angle(1, 0);
+  c.set_angle(2, kPi / 2);
+  c.set_angle(3, kPi / 2);
+  o = nematic_order(c);
+  EXPECT_NEAR(o.S2, 0.0, 1e-15);
+}
+
+TEST(Orientation, DirectorAtTheFoldHasASmallError) {
+  // Blocks alternate between spines at 90 deg - 0.1 and 90 deg + 0.1: the run's director is at
+  // the fold of [-pi/2, pi/2), and leave-one-block-out directors fall on both sides of it. The
+  // jackknife must unwrap them (error ~ 0.1 / sqrt(blocks)) rather than see jumps of pi.
+  OrientationHistogram h(18, 10);
+  for (int s = 0; s < 200; ++s) {
+    h.begin_sample(s);
+    const double t = 0.5 * kPi + ((s / 10) % 2 ? 0.1 : -0.1);
+    for (int k = 0; k < 20; ++k) h.add_angle(t);
+  }
+  const OrientationResult r = h.result();
+  ASSERT_EQ(r.blocks, 20u);
+  EXPECT_NEAR(std::abs(r.theta2), 0.5 * kPi, 1e-12);
+  EXPECT_LT(r.theta2_error, 0.05);
+  EXPECT_GT(r.theta2_error, 0.0);
+}
+
+TEST(Orientation, UnitVectorsAndAnglesAgree) {
+  OrientationHistogram a(12, 2), b(12, 2);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-10, 10);
+  for (int s = 0; s < 5; ++s) {
+    a.begin_sample(s);
+    b.begin_sample(s);
+    for (int k = 0; k < 30; ++k) {
+      const double t = u(rng);
+      a.add_angle(t);
+      b.add(std::cos(t), std::sin(t));
+    }
+  }
+  const OrientationResult ra = a.result(), rb = b.result();
+  EXPECT_EQ(ra.P, rb.P);
+  EXPECT_NEAR(ra.S2, rb.S2, 1e-14);
+  EXPECT_NEAR(ra.theta2, rb.theta2, 1e-13);
+}
+
+TEST(Orientation, SaveLoadIsExactAndRefusesAnotherBinning) {
+  OrientationHistogram a(10, 3);
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> u(0, kPi);
+  for (int s = 0; s < 7; ++s) {
+    a.begin_sample(s);
+    for (int k = 0; k < 10; ++k) a.add_angle(u(rng));
+  }
+  ArrayMap saved;
+  a.save(saved, "o/");
+  OrientationHistogram b(10, 3);
+  b.load(saved, "o/");
+  std::mt19937_64 rng_b = rng;
+  std::uniform_real_distribution<double> ub(0, kPi);
+  for (int s = 7; s < 13; ++s) {
+    a.begin_sample(s);
+    b.begin_sample(s);
+    for (int k = 0; k < 10; ++k) a.add_angle(u(rng)), b.add_angle(ub(rng_b));
+  }
+  ArrayMap sa, sb;
+  a.save(sa, "");
+  b.save(sb, "");
+  EXPECT_EQ(sa, sb);
+  EXPECT_EQ(a.result().P_error, b.result().P_error);
+  EXPECT_EQ(a.result().blocks, 4u);
+  OrientationHistogram other(11, 3);
+  EXPECT_THROW(other.load(saved, "o/"), Error);
+  EXPECT_THROW(b.begin_sample(12), Error);
+  EXPECT_THROW(OrientationHistogram(0, 3), Error);
+}
+
+}  // namespace
+}  // namespace sphero
