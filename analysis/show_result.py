@@ -27,7 +27,9 @@ def main(argv):
             print(f"show_result: '{path}' is not a sphero task result", file=sys.stderr)
             return 1
         par = f["parameters"].attrs
-        print(f"{path}: code {f.attrs['code_version']}")
+        code = f.attrs["code_version"]
+        code = code.decode() if isinstance(code, bytes) else code
+        print(f"{path}: code {code}")
         print("  " + ", ".join(f"{k} = {par[k]:g}" for k in
                               ("alpha", "phi", "gdot", "seed", "N", "strain", "transient")))
         run = f["run"].attrs

@@ -1,6 +1,7 @@
 // Benchmark of the integrator's hot loop: Heun steps per second and ns per particle-step at
 // N = 1024, dt = 0.02, gdot = 1e-4, after the start-up relaxation and a warm-up, for the fast
-// kernel and for the reference kernel on the same state (the speed-up is reported in the same run).
+// kernel and for the reference kernel on the same state (the speed-up is reported in the same run),
+// and the cost of the full measurement suite every 100 steps relative to the same steps without.
 //
 //   sphero-bench [--steps S] [--warmup W] [--N N] [--case alpha:phi ...]
 #include <chrono>
@@ -14,6 +15,7 @@
 #include "sphero/core/provenance.hpp"
 #include "sphero/dynamics/heun_integrator.hpp"
 #include "sphero/dynamics/initial_state.hpp"
+#include "sphero/measure/sampler.hpp"
 
 using namespace sphero;
 
@@ -23,9 +25,10 @@ struct Case {
   double alpha, phi;
 };
 
-double time_steps(HeunIntegrator& integ, long long steps) {
+double time_steps(HeunIntegrator& integ, long long steps, StepObserver* obs = nullptr,
+                  long long every = 0) {
   const auto t0 = std::chrono::steady_clock::now();
-  for (long long s = 0; s < steps; ++s) integ.step();
+  for (long long s = 0; s < steps; ++s) integ.step(obs && s % every == 0 ? obs : nullptr);
   const auto t1 = std::chrono::steady_clock::now();
   return std::chrono::duration<double>(t1 - t0).count();
 }
@@ -62,8 +65,8 @@ int main(int argc, char** argv) {
               SPHERO_BUILD_FLAGS);
   std::printf("# N = %zu, dt = 0.02, gdot = 1e-4, %lld timed steps after %lld warm-up steps\n", N,
               steps, warmup);
-  std::printf("%6s %6s %9s %12s %12s %12s %9s %9s\n", "alpha", "phi", "pairs/N", "steps/s",
-              "ns/(N step)", "ref ns/(N s)", "speed-up", "rebuilds");
+  std::printf("%6s %6s %9s %12s %12s %12s %9s %9s %12s\n", "alpha", "phi", "pairs/N", "steps/s",
+              "ns/(N step)", "ref ns/(N s)", "speed-up", "rebuilds", "measure/100");
   for (const Case& c : cases) {
     PlacementParams pp;
     pp.N = N;
@@ -83,11 +86,17 @@ int main(int argc, char** argv) {
     const double tf = time_steps(fast, steps);
     const long long rebuilds = fast.list_builds() - b0;
     const double tr = time_steps(ref, steps / 4);
+    // The same steps again with the full sampler every 100 steps (stress, contacts, histograms).
+    HeunIntegrator measured(ip, fast.state());
+    Sampler sampler(measured.mobility(), ip.gdot, c.alpha, ContactMeasurementOptions{});
+    HeunIntegrator unmeasured(ip, fast.state());
+    const double tu = time_steps(unmeasured, steps);
+    const double tm = time_steps(measured, steps, &sampler, 100);
     const double ns_fast = tf / double(steps) / double(N) * 1e9;
     const double ns_ref = tr / double(steps / 4) / double(N) * 1e9;
-    std::printf("%6.3g %6.3f %9.2f %12.0f %12.1f %12.1f %9.2f %9lld\n", c.alpha, c.phi,
+    std::printf("%6.3g %6.3f %9.2f %12.0f %12.1f %12.1f %9.2f %9lld %+11.1f%%\n", c.alpha, c.phi,
                 double(fast.neighbor_list().size()) / double(N), double(steps) / tf, ns_fast,
-                ns_ref, ns_ref / ns_fast, rebuilds);
+                ns_ref, ns_ref / ns_fast, rebuilds, 100.0 * (tm - tu) / tu);
     std::fflush(stdout);
   }
   return 0;

@@ -4,6 +4,7 @@
 #include <petscsys.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -39,6 +40,7 @@ struct ProgramOptions {
   double progress_every = 30;     // wall-clock seconds
   PetscInt series_every = 1;
   PetscBool restart = PETSC_TRUE;
+  PetscInt stop_after_steps = -1;  // stop (checkpoint, exit 75) after this many steps of this call
 };
 
 PetscErrorCode declare(ProgramOptions* o) {
@@ -69,6 +71,10 @@ PetscErrorCode declare(ProgramOptions* o) {
                             "", o->series_every, &o->series_every, nullptr));
   PetscCall(PetscOptionsBool("-restart", "Continue from the checkpoint if there is one", "",
                              o->restart, &o->restart, nullptr));
+  PetscCall(PetscOptionsInt("-stop_after_steps",
+                            "Write a checkpoint and stop (exit 75) after this many steps of this "
+                            "invocation, as on SIGTERM (-1: run to the end)",
+                            "", o->stop_after_steps, &o->stop_after_steps, nullptr));
   PetscOptionsEnd();
   o->output = out;
   o->checkpoint = chk[0] ? chk : o->output + ".chk";
@@ -90,6 +96,9 @@ ProgramOptions read_program_options() {
   if (o.series_every < 1)
     throw Error("option -series_every " + std::to_string(o.series_every) +
                 " is out of range: allowed >= 1");
+  if (o.stop_after_steps < -1)
+    throw Error("option -stop_after_steps " + std::to_string(o.stop_after_steps) +
+                " is out of range: allowed -1 (off) or >= 0");
   if (o.output.empty()) throw Error("option -output is empty: a file name is needed");
   return o;
 }
@@ -168,15 +177,21 @@ int run(const TaskParams& params, const ProgramOptions& o) {
   const long long total = params.total_steps();
   const long long chunk = 200;
   try {
+    const long long stop_at = o.stop_after_steps >= 0 ? steps0 + o.stop_after_steps : -1;
     while (!run->finished()) {
-      run->advance(chunk);
+      long long n = chunk;
+      if (stop_at >= 0) n = std::min(n, stop_at - run->integrator().steps());
+      run->advance(n);
       const auto now = clock::now();
-      if (stop_requested()) {
+      const bool at_stop = stop_at >= 0 && run->integrator().steps() >= stop_at;
+      if ((stop_requested() || at_stop) && !run->finished()) {
         write_checkpoint(o.checkpoint, params, run->state(), prov);
-        std::printf(
-            "sphero-run: signal %d: checkpoint written to %s at step %lld; run again to "
-            "continue\n",
-            stop_signal(), o.checkpoint.c_str(), run->integrator().steps());
+        if (at_stop)
+          std::printf("sphero-run: -stop_after_steps reached: ");
+        else
+          std::printf("sphero-run: signal %d: ", stop_signal());
+        std::printf("checkpoint written to %s at step %lld; run again to continue\n",
+                    o.checkpoint.c_str(), run->integrator().steps());
         return kExitInterrupted;
       }
       if (std::chrono::duration<double>(now - t_ckpt).count() >= o.checkpoint_every) {

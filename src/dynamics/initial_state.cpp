@@ -2,12 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <sstream>
+#include <vector>
 
 #include "sphero/core/error.hpp"
 #include "sphero/core/random.hpp"
 #include "sphero/dynamics/equations_of_motion.hpp"
 #include "sphero/dynamics/heun_integrator.hpp"
+#include "sphero/forces/contact.hpp"
 #include "sphero/forces/force_field.hpp"
 #include "sphero/geometry/neighbor_list.hpp"
 #include "sphero/geometry/spine_geometry.hpp"
@@ -48,6 +51,48 @@ Configuration random_placement(const PlacementParams& p) {
   return c;
 }
 
+namespace {
+
+// The forces of the start-up relaxation: the contact law, except that a deep pair (r < d/2) has
+// its force and torques scaled by d / (2 r), the gradient of a barrier that diverges as r -> 0:
+// for r < d/2 the pair energy becomes r/(2d) - 1/8 - (1/2) ln(2r/d), which joins the contact
+// law's (1/2)(1 - r/d)^2 at r = d/2 with the same value and slope. Capping each particle's motion
+// keeps a single step from crossing spines, but under the contact law's finite barrier the other
+// contacts of a pair can still press it together step after step: its r shrinks geometrically
+// towards 0 (seen in 12 of 100 random starts at alpha = 4, phi = 0.905, N = 1024), and the
+// relaxation ends in touching spines or gives up. With the diverging barrier the pair's own
+// repulsion wins once r is small enough. Pairs with r >= d/2 keep the exact contact law, and the
+// relaxation stops at min r/d >= target (0.5 by default). Only pairs whose two particles both
+// have a contact that deep are evaluated a second time (by the contact law, on top of the fast
+// kernel).
+void relaxation_forces(const Configuration& c, const NeighborList& nl, ForceResult& f) {
+  compute_forces(c, nl, KernelKind::Fast, Extras::Yes, f);
+  if (f.crossed()) return;
+  const std::vector<std::int32_t>& first = nl.first();
+  const std::vector<std::int32_t>& second = nl.second();
+  for (std::size_t k = 0; k < nl.size(); ++k) {
+    const std::size_t i = std::size_t(first[k]), j = std::size_t(second[k]);
+    const double half_d = 0.5 * (c.R[i] + c.R[j]);
+    if (!(f.min_gap[i] < half_d && f.min_gap[j] < half_d)) continue;
+    double dx = c.x[i] - c.x[j], dy = c.y[i] - c.y[j];
+    c.box.nearest_image(dx, dy);
+    Contact ct;
+    if (evaluate_contact({dx, dy, c.ux[i], c.uy[i], c.ux[j], c.uy[j], c.A[i], c.A[j]}, c.R[i],
+                         c.R[j], ct) != ContactStatus::Touching ||
+        !(ct.r < half_d))
+      continue;
+    const double extra = half_d / ct.r - 1.0;
+    f.fx[i] += extra * ct.fx;
+    f.fy[i] += extra * ct.fy;
+    f.fx[j] -= extra * ct.fx;
+    f.fy[j] -= extra * ct.fy;
+    f.tau[i] += extra * ct.torque_i;
+    f.tau[j] += extra * ct.torque_j;
+  }
+}
+
+}  // namespace
+
 RelaxReport startup_relaxation(Configuration& c, const RelaxParams& p) {
   RelaxReport rep;
   const std::size_t n = c.size();
@@ -59,7 +104,7 @@ RelaxReport startup_relaxation(Configuration& c, const RelaxParams& p) {
   Configuration trial = c;
   std::vector<double> tdnx(n), tdny(n);
   double cap = p.max_motion;
-  compute_forces(c, nl, KernelKind::Fast, Extras::Yes, f);
+  relaxation_forces(c, nl, f);
   if (f.crossed()) {
     std::ostringstream m;
     m << "start-up relaxation: the initial configuration has crossed spines (particles "
@@ -99,7 +144,7 @@ RelaxReport startup_relaxation(Configuration& c, const RelaxParams& p) {
       nl.build(trial, 0.0);
       rebuilt = true;
     }
-    compute_forces(trial, nl, KernelKind::Fast, Extras::Yes, f);
+    relaxation_forces(trial, nl, f);
     if (f.crossed()) {
       // Undo: restore the list for c and retry with a smaller cap.
       if (++rep.halvings > 200) throw Error("start-up relaxation: cannot avoid crossing spines");
@@ -107,7 +152,7 @@ RelaxReport startup_relaxation(Configuration& c, const RelaxParams& p) {
       nl.build(c, 0.0);
       std::fill(dnx.begin(), dnx.end(), 0.0);
       std::fill(dny.begin(), dny.end(), 0.0);
-      compute_forces(c, nl, KernelKind::Fast, Extras::Yes, f);
+      relaxation_forces(c, nl, f);
       continue;
     }
     std::swap(c, trial);

@@ -35,14 +35,18 @@ struct LanesIn {
   alignas(64) double xj[kBlock], yj[kBlock], uxj[kBlock], uyj[kBlock], Aj[kBlock], Rj[kBlock];
   alignas(64) double valid[kBlock];
 };
+// flag: 0 ordinary lane (forces already masked to zero when apart), kSpecial near-parallel
+// touching rods (the contact law's midpoint rule), kCrossed crossed spines. The energy, distance,
+// image and contact outputs are written only when the extras are wanted.
+constexpr double kSpecial = 1.0, kCrossed = 2.0;
 struct LanesOut {
-  alignas(64) double fx[kBlock], fy[kBlock], ti[kBlock], tj[kBlock], en[kBlock];
-  alignas(64) double dxo[kBlock], dyo[kBlock], r[kBlock], touch[kBlock], crossed[kBlock],
-      special[kBlock];
+  alignas(64) double fx[kBlock], fy[kBlock], ti[kBlock], tj[kBlock], flag[kBlock];
+  alignas(64) double en[kBlock], dxo[kBlock], dyo[kBlock], r[kBlock], touch[kBlock];
 };
 
 // Separate input and output blocks behind restrict pointers: the compiler then vectorises the
 // loop without a run-time alias check (which it otherwise fails, falling back to scalar code).
+template <bool kExtras>
 void compute_lanes(const LanesIn* __restrict in, LanesOut* __restrict out, double L, double invL,
                    double gL) {
   const LanesIn& l = *in;
@@ -101,13 +105,15 @@ void compute_lanes(const LanesIn* __restrict in, LanesOut* __restrict out, doubl
     o.fy[k] = fy;
     o.ti[k] = s * (uxi * fy - uyi * fx);
     o.tj[k] = -t * (uxj * fy - uyj * fx);
-    o.en[k] = touching ? 0.5 * ov * ov : 0.0;
-    o.dxo[k] = dx;
-    o.dyo[k] = dy;
-    o.r[k] = r;
-    o.touch[k] = touching ? 1.0 : 0.0;
-    o.crossed[k] = cross ? 1.0 : 0.0;
-    o.special[k] = (touching & (asin < kParallelSin) & (Ai > 0.0) & (Aj > 0.0)) ? 1.0 : 0.0;
+    const bool special = touching & (asin < kParallelSin) & (Ai > 0.0) & (Aj > 0.0);
+    o.flag[k] = cross ? kCrossed : (special ? kSpecial : 0.0);
+    if (kExtras) {
+      o.en[k] = touching ? 0.5 * ov * ov : 0.0;
+      o.dxo[k] = dx;
+      o.dyo[k] = dy;
+      o.r[k] = r;
+      o.touch[k] = touching ? 1.0 : 0.0;
+    }
   }
 }
 
@@ -138,38 +144,44 @@ void fast_forces(const Configuration& c, const std::int32_t* first, const std::i
       l.Rj[k] = pj.R;
       l.valid[k] = k < m ? 1.0 : 0.0;
     }
-    compute_lanes(&l, &lo, L, invL, gL);
+    if (extras)
+      compute_lanes<true>(&l, &lo, L, invL, gL);
+    else
+      compute_lanes<false>(&l, &lo, L, invL, gL);
     for (int k = 0; k < m; ++k) {
       const std::int32_t i = first[b + k], j = second[b + k];
-      double fx = lo.fx[k], fy = lo.fy[k], ti = lo.ti[k], tj = lo.tj[k], en = lo.en[k];
-      double r = lo.r[k];
-      if (lo.crossed[k] != 0.0) {
-        if (out.crossed_i < 0) out.crossed_i = i, out.crossed_j = j;
-        continue;
-      }
-      if (lo.special[k] != 0.0) {
+      double fx = lo.fx[k], fy = lo.fy[k], ti = lo.ti[k], tj = lo.tj[k];
+      double en = 0, r = 0, dx = 0, dy = 0;
+      if (lo.flag[k] != 0.0) {
+        if (lo.flag[k] == kCrossed) {
+          if (out.crossed_i < 0) out.crossed_i = i, out.crossed_j = j;
+          continue;
+        }
+        dx = l.xi[k] - l.xj[k], dy = l.yi[k] - l.yj[k];
+        c.box.nearest_image(dx, dy);
         Contact ct;
         const ContactStatus st = evaluate_contact(
-            {lo.dxo[k], lo.dyo[k], l.uxi[k], l.uyi[k], l.uxj[k], l.uyj[k], l.Ai[k], l.Aj[k]},
-            l.Ri[k], l.Rj[k], ct);
+            {dx, dy, l.uxi[k], l.uyi[k], l.uxj[k], l.uyj[k], l.Ai[k], l.Aj[k]}, l.Ri[k], l.Rj[k],
+            ct);
         if (st == ContactStatus::Crossed) {
           if (out.crossed_i < 0) out.crossed_i = i, out.crossed_j = j;
           continue;
         }
         if (st == ContactStatus::Apart) continue;
-        fx = ct.fx, fy = ct.fy, ti = ct.torque_i, tj = ct.torque_j, en = ct.energy;
-        r = ct.r;
+        fx = ct.fx, fy = ct.fy, ti = ct.torque_i, tj = ct.torque_j, en = ct.energy, r = ct.r;
+      } else if (extras) {
+        en = lo.en[k], r = lo.r[k], dx = lo.dxo[k], dy = lo.dyo[k];
       }
       Accum& ai = acc[i];
       ai.fx += fx, ai.fy += fy, ai.tau += ti, ai.pad += 0.0;
       Accum& aj = acc[j];
       aj.fx -= fx, aj.fy -= fy, aj.tau += tj, aj.pad -= 0.0;
-      if (extras && lo.touch[k] != 0.0) {
+      if (extras && (lo.touch[k] != 0.0 || lo.flag[k] == kSpecial)) {
         out.energy += en;
-        out.wxx += lo.dxo[k] * fx;
-        out.wxy += lo.dxo[k] * fy;
-        out.wyx += lo.dyo[k] * fx;
-        out.wyy += lo.dyo[k] * fy;
+        out.wxx += dx * fx;
+        out.wxy += dx * fy;
+        out.wyx += dy * fx;
+        out.wyy += dy * fy;
         ++out.contacts;
         const double rod = r / (l.Ri[k] + l.Rj[k]);
         if (rod < 0.05) ++out.deep_contacts;

@@ -10,7 +10,10 @@
 // without shear by overdamped steps whose per-particle motion is capped (centre displacement
 // plus spine-tip sweep at most `max_motion`), until no pair is closer than `target_r_over_d`
 // times its contact distance or `max_steps` is reached. A step that would cross spines is undone
-// and repeated with half the cap. The relaxed state is a deterministic function of the seed.
+// and repeated with half the cap. A pair deeper than half its contact distance repels with its
+// force scaled by d / (2 r), a barrier that diverges at r = 0, so that a pair's other contacts
+// cannot press its spines through each other step after step (initial_state.cpp). The relaxed
+// state is a deterministic function of the seed.
 #include <cstdint>
 
 #include "sphero/geometry/configuration.hpp"
