@@ -159,6 +159,34 @@ INSTANTIATE_TEST_SUITE_P(Dense, ListNeverMisses,
                                            DenseCase{0.01, 0.85, 24, 0.1},
                                            DenseCase{4.0, 0.90, 64, 0.05}));
 
+// In dense flow the non-affine motion alone triggers rebuilds often enough to hide a criterion
+// that forgets the shear of the pairs (dgamma r_c). Here nothing but the host flow moves: two
+// disks 0.5 apart in y, 5 apart in x (far beyond the list range 1.3) are sheared into contact at a
+// strain of ~8.3. Until then no force acts, so only the strain term can put them on the list.
+TEST(ListUnderShear, PairShearedIntoContactFromBeyondTheSkin) {
+  Configuration c;
+  c.resize(2);
+  c.box.L = 20;
+  c.R = {0.5, 0.5}, c.A = {0.0, 0.0};
+  c.x = {5.0, 10.0}, c.y = {0.25, -0.25}, c.theta = {0.0, 0.0};
+  c.set_angle(0, 0.0), c.set_angle(1, 0.0);
+  IntegratorParams p;
+  p.gdot = 0.1;
+  HeunIntegrator h(p, c);
+  ASSERT_EQ(h.neighbor_list().size(), 0u);
+  ContactAudit a;
+  h.set_stage_hook([&](const Configuration& cc, const NeighborList& nl, int) { audit(cc, nl, a); });
+  for (int s = 0; s < 6000; ++s) h.step();  // strain 12: in contact and out again
+  const Configuration& f = h.configuration();
+  double dx = f.x[0] - f.x[1], dy = f.y[0] - f.y[1];
+  f.box.nearest_image(dx, dy);
+  std::cout << a.touching << " touching stages, " << a.missed
+            << " missed; |dy| after the encounter " << std::abs(dy) << "\n";
+  EXPECT_GT(a.touching, 100);
+  EXPECT_EQ(a.missed, 0);
+  EXPECT_GT(std::abs(dy), 0.5 + 0.1);  // the disks pushed each other apart: they did interact
+}
+
 // --- (b) rebuilds are not needless ---------------------------------------------------------------
 
 // Between builds the list bound grows by dgamma r_c (affine shear of pairs up to r_c apart) plus
@@ -377,6 +405,9 @@ TEST_P(NonFinite, StateIsRefusedAtTheNextStepNamingTheParticle) {
     const std::string m = e.what();
     EXPECT_TRUE(mentions(m, long(bad))) << m;
     EXPECT_NE(m.find("non-finite"), std::string::npos) << m;
+    // Caught at the first stage, before the force kernel spreads it to the neighbours (which
+    // would then be named instead).
+    EXPECT_NE(m.find("stage 1"), std::string::npos) << m;
     EXPECT_EQ(e.step(), 10);
     EXPECT_EQ(number_after(m, "step "), 10.0) << m;
   }

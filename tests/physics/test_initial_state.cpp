@@ -152,9 +152,33 @@ TEST(StartupRelaxation, ReachesTheTargetWithoutCrossingAndIsDeterministic) {
   }
 }
 
+TEST(StartupRelaxation, DoesNotPressADeepPairThroughItself) {
+  // Regression: at alpha = 4, phi = 0.905, N = 1024, seed 2, particles 661 and 781 start at
+  // r = 0.14 (r/d = 0.1); under the contact law's finite barrier the relaxation (motion capped at a
+  // quarter of the gap) let their other contacts press them together, r halving step after step
+  // to ~1e-16, and it ended in touching spines (or "cannot avoid crossing spines").
+  PlacementParams p;
+  p.N = 1024, p.alpha = 4.0, p.phi = 0.905, p.seed = 2;
+  Configuration c = random_placement(p);
+  auto pair_r = [](const Configuration& q, std::size_t a, std::size_t b) {
+    double dx = q.x[a] - q.x[b], dy = q.y[a] - q.y[b];
+    q.box.nearest_image(dx, dy);
+    return closest_points({dx, dy, q.ux[a], q.uy[a], q.ux[b], q.uy[b], q.A[a], q.A[b]}).r;
+  };
+  ASSERT_LT(pair_r(c, 661, 781), 0.2);
+  const RelaxReport rep = startup_relaxation(c, RelaxParams{});
+  std::cout << "seed 2: " << rep.steps << " steps, min r/d " << rep.min_r_over_d << ", pair r "
+            << pair_r(c, 661, 781) << "\n";
+  EXPECT_TRUE(rep.reached);
+  EXPECT_GE(rep.min_r_over_d, 0.5);
+  EXPECT_GE(pair_r(c, 661, 781), 0.5 * 1.4);
+  const PairScan s = scan(c);
+  EXPECT_EQ(s.crossed, 0);
+  EXPECT_GE(s.min_r_over_d, 0.5);
+}
+
 TEST(StartupRelaxation, RefusesAConfigurationWithCrossedSpines) {
   Configuration c = make_bidisperse(32, 4.0, 0.3, 1.4);
-  test::Rng rng(5);
   for (std::size_t i = 0; i < c.size(); ++i) {
     c.x[i] = (double(i % 4) + 0.5) * c.box.L / 4;
     c.y[i] = (double(i / 4) + 0.5) * c.box.L / 8 - 0.5 * c.box.L;

@@ -58,6 +58,14 @@ SeedResult run_seed(double alpha, double phi, std::uint64_t seed, long long step
     Configuration c = random_placement(pp);
     const RelaxReport rep = startup_relaxation(c, RelaxParams{});
     r.relax_steps = rep.steps;
+    if (!rep.reached) {  // a start with spines still (nearly) touching is a failure too
+      r.failed = true;
+      r.failure = {seed, -1, 0.0,
+                   "start-up relaxation did not reach its target: min r/d " +
+                       std::to_string(rep.min_r_over_d) + " after " + std::to_string(rep.steps) +
+                       " steps"};
+      return r;
+    }
     IntegratorParams ip;
     ip.gdot = 1e-4, ip.dt = 0.02;
     HeunIntegrator h(ip, c);
