@@ -15,6 +15,9 @@
 #SBATCH --open-mode=append
 set -u
 run=${SPHERO_RUN:-build/bin/sphero-run}
+# Open MPI singletons started at the same moment on one node race for one session directory.
+export OMPI_MCA_orte_tmpdir_base="${TMPDIR:-/tmp}/sphero-ompi-${SLURM_JOB_ID:-$$}"
+mkdir -p "$OMPI_MCA_orte_tmpdir_base"
 echo "run_task: job ${SLURM_JOB_ID:-?} restart ${SLURM_RESTART_COUNT:-0} on $(hostname): $run $*"
 
 "$run" "$@" &

@@ -1,5 +1,7 @@
 #include "sphero/app/petsc_options.hpp"
 
+#include <cerrno>
+#include <cstdlib>
 #include <sstream>
 
 #include "sphero/core/error.hpp"
@@ -36,6 +38,32 @@ void refuse_unused_options() {
                 " (see -help for the list)");
 }
 
+void require_numbers(std::initializer_list<const char*> reals,
+                     std::initializer_list<const char*> integers) {
+  auto check = [](const char* name, bool integer) {
+    char buf[PETSC_MAX_PATH_LEN];
+    PetscBool set = PETSC_FALSE;
+    petsc_check(PetscOptionsGetString(nullptr, nullptr, name, buf, sizeof buf, &set), "options");
+    if (!set) return;
+    const std::string v = buf;
+    char* end = nullptr;
+    errno = 0;
+    bool ok;
+    if (integer) {
+      const long long x = std::strtoll(v.c_str(), &end, 10);
+      ok = !v.empty() && *end == '\0' && errno != ERANGE && x > -2147483648LL && x < 2147483647LL;
+    } else {
+      std::strtod(v.c_str(), &end);
+      ok = !v.empty() && *end == '\0' && errno != ERANGE;
+    }
+    if (!ok)
+      throw Error(std::string("option ") + name + " '" + v + "' is not " +
+                  (integer ? "an integer (decimal digits)" : "a number"));
+  };
+  for (const char* n : reals) check(n, false);
+  for (const char* n : integers) check(n, true);
+}
+
 bool help_requested() {
   PetscBool h = PETSC_FALSE;
   petsc_check(PetscOptionsHasHelp(nullptr, &h), "options");
@@ -45,6 +73,8 @@ bool help_requested() {
 PetscSession::PetscSession(int* argc, char*** argv, const char* help) {
   petsc_check(PetscOptionsSetValue(nullptr, "-no_signal_handler", nullptr), "PETSc start-up");
   petsc_check(PetscInitialize(argc, argv, nullptr, help), "PETSc start-up");
+  // Errors come back as codes and become our exceptions; no PETSc traceback on the terminal.
+  PetscPushErrorHandler(PetscReturnErrorHandler, nullptr);
 }
 
 PetscSession::~PetscSession() {

@@ -85,13 +85,14 @@ PetscErrorCode declare(ProgramOptions* o) {
 }
 
 ProgramOptions read_program_options() {
+  require_numbers({"-checkpoint_every", "-progress_every"}, {"-series_every", "-stop_after_steps"});
   ProgramOptions o;
   petsc_check(declare(&o), "program options");
   if (!(o.checkpoint_every > 0))
-    throw Error("option -checkpoint_every " + std::to_string(o.checkpoint_every) +
+    throw Error("option -checkpoint_every " + to_text(o.checkpoint_every) +
                 " is out of range: allowed > 0 seconds");
   if (!(o.progress_every > 0))
-    throw Error("option -progress_every " + std::to_string(o.progress_every) +
+    throw Error("option -progress_every " + to_text(o.progress_every) +
                 " is out of range: allowed > 0 seconds");
   if (o.series_every < 1)
     throw Error("option -series_every " + std::to_string(o.series_every) +
@@ -146,9 +147,8 @@ int run(const TaskParams& params, const ProgramOptions& o) {
                     "options: " +
                     diff + " (remove the checkpoint to start anew)");
       if (params.total_steps() < ck->state.dyn.step)
-        throw Error("checkpoint '" + o.checkpoint + "': -strain " + std::to_string(params.strain) +
-                    " is below the strain already done (" + std::to_string(ck->state.dyn.strain) +
-                    ")");
+        throw Error("checkpoint '" + o.checkpoint + "': -strain " + to_text(params.strain) +
+                    " is below the strain already done (" + to_text(ck->state.dyn.strain) + ")");
       run.emplace(params, ck->state);
       std::printf("sphero-run: continuing from %s at step %lld, strain %.6g\n",
                   o.checkpoint.c_str(), ck->state.dyn.step, ck->state.dyn.strain);

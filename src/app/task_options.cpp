@@ -83,6 +83,10 @@ std::uint64_t parse_seed(const std::string& s) {
 }  // namespace
 
 TaskParams read_task_options(const TaskParams& defaults) {
+  require_numbers({"-alpha", "-phi", "-gdot", "-size_ratio", "-dt", "-strain", "-transient",
+                   "-sample_every", "-skin", "-relax_max_motion", "-relax_target"},
+                  {"-N", "-relax_max_steps", "-side_weight", "-cap_bins", "-flat_bins",
+                   "-theta_bins", "-block_samples"});
   TaskParams p = defaults;
   char seed[64];
   std::snprintf(seed, sizeof seed, "%llu", (unsigned long long)p.seed);

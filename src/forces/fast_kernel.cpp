@@ -2,8 +2,14 @@
 // branch-free (four-candidate distance, crossing test, force, torques) so that the compute loop
 // vectorises; results are scattered in pair order, so sums are in the same order as the
 // reference kernel. Near-parallel touching rods (the midpoint rule) go to the contact law.
+// With AVX-512 the gather is an 8x8 transpose of the particles' 64-byte records and the scatter of
+// ordinary blocks a transpose back to one 256-bit add per particle and pair (same order, same
+// bits as the scalar loops, which remain the portable path).
 #include <algorithm>
 #include <cmath>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 #include "kernels.hpp"
 #include "sphero/forces/contact.hpp"
@@ -117,6 +123,81 @@ void compute_lanes(const LanesIn* __restrict in, LanesOut* __restrict out, doubl
   }
 }
 
+#if defined(__AVX512F__)
+// GCC 12 reports the _mm512_undefined_pd() inside some intrinsics as maybe uninitialised.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// Loads the 64-byte records of 8 particles and transposes them (8x8, the two pad rows dropped)
+// into 8 lanes of the lane arrays: whole-vector stores, so the compute loop's vector loads are
+// forwarded (scalar stores read back as a vector stall on store forwarding).
+inline void gather8(const Packed* p, const std::int32_t* idx, double* x, double* y, double* ux,
+                    double* uy, double* A, double* R) {
+  __m512d r[8];
+  for (int k = 0; k < 8; ++k) r[k] = _mm512_load_pd(&p[idx[k]].x);
+  // Stage 1: interleave pairs of records: t0 = (x0 x1 ux0 ux1 A0 A1 . .), t1 = (y0 y1 uy0 ...).
+  __m512d t[8];
+  for (int k = 0; k < 8; k += 2) {
+    t[k] = _mm512_unpacklo_pd(r[k], r[k + 1]);
+    t[k + 1] = _mm512_unpackhi_pd(r[k], r[k + 1]);
+  }
+  // Stage 2: four records: a0 = (x0..x3 A0..A3), a1 = (ux0..ux3 . .), a2/a3 the same for y, R, uy.
+  const __m512i lo = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+  const __m512i hi = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+  const __m512d a0 = _mm512_permutex2var_pd(t[0], lo, t[2]);
+  const __m512d a1 = _mm512_permutex2var_pd(t[0], hi, t[2]);
+  const __m512d a2 = _mm512_permutex2var_pd(t[1], lo, t[3]);
+  const __m512d a3 = _mm512_permutex2var_pd(t[1], hi, t[3]);
+  const __m512d b0 = _mm512_permutex2var_pd(t[4], lo, t[6]);
+  const __m512d b1 = _mm512_permutex2var_pd(t[4], hi, t[6]);
+  const __m512d b2 = _mm512_permutex2var_pd(t[5], lo, t[7]);
+  const __m512d b3 = _mm512_permutex2var_pd(t[5], hi, t[7]);
+  // Stage 3: the low 256 bits of a with the low (0x44) or high (0xEE) 256 bits of b.
+  _mm512_store_pd(x, _mm512_shuffle_f64x2(a0, b0, 0x44));
+  _mm512_store_pd(A, _mm512_shuffle_f64x2(a0, b0, 0xEE));
+  _mm512_store_pd(ux, _mm512_shuffle_f64x2(a1, b1, 0x44));
+  _mm512_store_pd(y, _mm512_shuffle_f64x2(a2, b2, 0x44));
+  _mm512_store_pd(R, _mm512_shuffle_f64x2(a2, b2, 0xEE));
+  _mm512_store_pd(uy, _mm512_shuffle_f64x2(a3, b3, 0x44));
+}
+
+// Adds the forces and torques of 8 ordinary lanes to the accumulators, in pair order: the lane
+// vectors transposed into one (fx, fy, tau, 0) vector per particle and pair.
+inline void scatter8(Accum* acc, const std::int32_t* fi, const std::int32_t* se, const double* fx,
+                     const double* fy, const double* ti, const double* tj) {
+  const __m512d FX = _mm512_load_pd(fx), FY = _mm512_load_pd(fy);
+  const __m512d zero = _mm512_setzero_pd();
+  const __m512d sign = _mm512_set1_pd(-0.0);
+  const __m512d NFX =
+      _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(FX), _mm512_castpd_si512(sign)));
+  const __m512d NFY =
+      _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(FY), _mm512_castpd_si512(sign)));
+  const __m512i lo = _mm512_setr_epi64(0, 1, 8, 9, 2, 3, 10, 11);
+  const __m512i hi = _mm512_setr_epi64(4, 5, 12, 13, 6, 7, 14, 15);
+  // (fx0 fy0 ti0 0 | fx2 fy2 ti2 0), (fx4 ... | fx6 ...) from the even lanes, the same odd.
+  auto rows = [&](__m512d a, __m512d b, __m512d t, __m512d* v) {
+    const __m512d ab_e = _mm512_unpacklo_pd(a, b), ab_o = _mm512_unpackhi_pd(a, b);
+    const __m512d t_e = _mm512_unpacklo_pd(t, zero), t_o = _mm512_unpackhi_pd(t, zero);
+    v[0] = _mm512_permutex2var_pd(ab_e, lo, t_e);  // lanes 0, 2
+    v[1] = _mm512_permutex2var_pd(ab_o, lo, t_o);  // lanes 1, 3
+    v[2] = _mm512_permutex2var_pd(ab_e, hi, t_e);  // lanes 4, 6
+    v[3] = _mm512_permutex2var_pd(ab_o, hi, t_o);  // lanes 5, 7
+  };
+  __m512d vi[4], vj[4];
+  rows(FX, FY, _mm512_load_pd(ti), vi);
+  rows(NFX, NFY, _mm512_load_pd(tj), vj);
+  for (int k = 0; k < 8; ++k) {
+    const int q = ((k >> 2) << 1) | (k & 1);  // which of the four vectors holds lane k
+    const __m256d di = (k & 2) ? _mm512_extractf64x4_pd(vi[q], 1) : _mm512_castpd512_pd256(vi[q]);
+    const __m256d dj = (k & 2) ? _mm512_extractf64x4_pd(vj[q], 1) : _mm512_castpd512_pd256(vj[q]);
+    double* ai = &acc[fi[k]].fx;
+    _mm256_store_pd(ai, _mm256_add_pd(_mm256_load_pd(ai), di));
+    double* aj = &acc[se[k]].fx;
+    _mm256_store_pd(aj, _mm256_add_pd(_mm256_load_pd(aj), dj));
+  }
+}
+#pragma GCC diagnostic pop
+#endif
+
 }  // namespace
 
 void fast_forces(const Configuration& c, const std::int32_t* first, const std::int32_t* second,
@@ -133,6 +214,21 @@ void fast_forces(const Configuration& c, const std::int32_t* first, const std::i
   acc.assign(n, Accum{0.0, 0.0, 0.0, 0.0});
   for (std::size_t b = 0; b < npairs; b += kBlock) {
     const int m = int(std::min<std::size_t>(kBlock, npairs - b));
+#if defined(__AVX512F__)
+    const std::int32_t* fi = first + b;
+    const std::int32_t* se = second + b;
+    std::int32_t pad_i[kBlock], pad_j[kBlock];
+    if (m < kBlock) {
+      // Padding lanes repeat the block's first pair, masked off.
+      for (int k = 0; k < kBlock; ++k) pad_i[k] = fi[k < m ? k : 0], pad_j[k] = se[k < m ? k : 0];
+      fi = pad_i, se = pad_j;
+    }
+    for (int g = 0; g < kBlock; g += 8) {
+      gather8(packed.data(), fi + g, l.xi + g, l.yi + g, l.uxi + g, l.uyi + g, l.Ai + g, l.Ri + g);
+      gather8(packed.data(), se + g, l.xj + g, l.yj + g, l.uxj + g, l.uyj + g, l.Aj + g, l.Rj + g);
+    }
+    for (int k = 0; k < kBlock; ++k) l.valid[k] = k < m ? 1.0 : 0.0;
+#else
     for (int k = 0; k < kBlock; ++k) {
       // Padding lanes repeat the block's first pair, masked off.
       const std::size_t pk = b + std::size_t(k < m ? k : 0);
@@ -144,10 +240,25 @@ void fast_forces(const Configuration& c, const std::int32_t* first, const std::i
       l.Rj[k] = pj.R;
       l.valid[k] = k < m ? 1.0 : 0.0;
     }
+#endif
     if (extras)
       compute_lanes<true>(&l, &lo, L, invL, gL);
     else
       compute_lanes<false>(&l, &lo, L, invL, gL);
+#if defined(__AVX512F__)
+    if (!extras && m == kBlock) {
+      // Blocks with only ordinary lanes (nearly all): no per-lane tests.
+      __mmask8 special = 0;
+      for (int g = 0; g < kBlock; g += 8)
+        special |= _mm512_cmpneq_pd_mask(_mm512_load_pd(lo.flag + g), _mm512_setzero_pd());
+      if (!special) {
+        for (int g = 0; g < kBlock; g += 8)
+          scatter8(acc.data(), first + b + g, second + b + g, lo.fx + g, lo.fy + g, lo.ti + g,
+                   lo.tj + g);
+        continue;
+      }
+    }
+#endif
     for (int k = 0; k < m; ++k) {
       const std::int32_t i = first[b + k], j = second[b + k];
       double fx = lo.fx[k], fy = lo.fy[k], ti = lo.ti[k], tj = lo.tj[k];
@@ -160,9 +271,9 @@ void fast_forces(const Configuration& c, const std::int32_t* first, const std::i
         dx = l.xi[k] - l.xj[k], dy = l.yi[k] - l.yj[k];
         c.box.nearest_image(dx, dy);
         Contact ct;
-        const ContactStatus st = evaluate_contact(
-            {dx, dy, l.uxi[k], l.uyi[k], l.uxj[k], l.uyj[k], l.Ai[k], l.Aj[k]}, l.Ri[k], l.Rj[k],
-            ct);
+        const ContactStatus st =
+            evaluate_contact({dx, dy, l.uxi[k], l.uyi[k], l.uxj[k], l.uyj[k], l.Ai[k], l.Aj[k]},
+                             l.Ri[k], l.Rj[k], ct);
         if (st == ContactStatus::Crossed) {
           if (out.crossed_i < 0) out.crossed_i = i, out.crossed_j = j;
           continue;

@@ -100,6 +100,15 @@ void fsync_path(const std::string& path, const std::string& shown) {
   ::close(fd);
 }
 
+// Removes the temporary file of a write that failed before it was renamed into place.
+struct RemoveUnlessCommitted {
+  const std::string& path;
+  bool committed = false;
+  ~RemoveUnlessCommitted() {
+    if (!committed) std::remove(path.c_str());
+  }
+};
+
 }  // namespace
 
 void write_task_result(const std::string& path, const TaskParams& params, const Provenance& prov,
@@ -108,6 +117,7 @@ void write_task_result(const std::string& path, const TaskParams& params, const 
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   const std::string tmp = path + ".tmp";
   const H5Checker ck{path};
+  RemoveUnlessCommitted cleanup{tmp};
   {
     Handle f(ck(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
                 ("create (as " + tmp + ")").c_str()),
@@ -184,6 +194,7 @@ void write_task_result(const std::string& path, const TaskParams& params, const 
   if (std::rename(tmp.c_str(), path.c_str()) != 0)
     throw Error("result file '" + path + "': cannot rename " + tmp +
                 " into place: " + std::strerror(errno));
+  cleanup.committed = true;
 }
 
 namespace {

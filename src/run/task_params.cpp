@@ -11,10 +11,8 @@ namespace sphero {
 namespace {
 
 [[noreturn]] void refuse(const char* option, double value, const char* range) {
-  std::ostringstream m;
-  m.precision(17);
-  m << "option -" << option << " " << value << " is out of range: allowed " << range;
-  throw Error(m.str());
+  throw Error(std::string("option -") + option + " " + to_text(value) +
+              " is out of range: allowed " + range);
 }
 
 long long steps_for(double strain, double gdot, double dt) {
@@ -136,11 +134,8 @@ std::string TaskParams::model_difference(const TaskParams& o) const {
   for (const auto& [k, v] : a) {
     if (k == "strain") continue;
     if (b.count(k) == 0 || b.at(k) != v) {
-      std::ostringstream m;
-      m.precision(17);
-      m << "-" << k << " is " << (b.count(k) ? b.at(k)[0] : 0.0) << " but the saved run has "
-        << v[0];
-      return m.str();
+      return "-" + k + " is " + (b.count(k) ? to_text(b.at(k)[0]) : std::string("missing")) +
+             " but the saved run has " + to_text(v[0]);
     }
   }
   return {};

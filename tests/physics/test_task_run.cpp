@@ -51,10 +51,7 @@ std::string refusal(const std::function<void()>& f) {
 }
 
 std::string str(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
+  return to_text(v);
 }
 
 struct BadValue {

@@ -3,8 +3,8 @@
 // implementation of 2D segment geometry to check the code under test against, and generators of
 // random spine pairs and random configurations.
 //
-// Nothing here calls the geometry code under test (closest_points, overlap_on_i, Box::nearest_image):
-// the checks would otherwise compare the code with itself.
+// Nothing here calls the geometry code under test (closest_points, overlap_on_i,
+// Box::nearest_image): the checks would otherwise compare the code with itself.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -37,12 +37,24 @@ class Rng {
 struct Vec {
   double x = 0, y = 0;
 };
-inline Vec operator+(Vec a, Vec b) { return {a.x + b.x, a.y + b.y}; }
-inline Vec operator-(Vec a, Vec b) { return {a.x - b.x, a.y - b.y}; }
-inline Vec operator*(double s, Vec a) { return {s * a.x, s * a.y}; }
-inline double dot(Vec a, Vec b) { return a.x * b.x + a.y * b.y; }
-inline double cross(Vec a, Vec b) { return a.x * b.y - a.y * b.x; }
-inline double norm(Vec a) { return std::sqrt(dot(a, a)); }
+inline Vec operator+(Vec a, Vec b) {
+  return {a.x + b.x, a.y + b.y};
+}
+inline Vec operator-(Vec a, Vec b) {
+  return {a.x - b.x, a.y - b.y};
+}
+inline Vec operator*(double s, Vec a) {
+  return {s * a.x, s * a.y};
+}
+inline double dot(Vec a, Vec b) {
+  return a.x * b.x + a.y * b.y;
+}
+inline double cross(Vec a, Vec b) {
+  return a.x * b.y - a.y * b.x;
+}
+inline double norm(Vec a) {
+  return std::sqrt(dot(a, a));
+}
 
 // --- Independent segment geometry -------------------------------------------------------------
 

@@ -4,12 +4,18 @@
 // text, so `-help` lists them all and `-options_file` works for every one.
 #include <petscsys.h>
 
+#include <initializer_list>
 #include <string>
 
 namespace sphero {
 
 // Throws sphero::Error("<where>: PETSc error <code>: <message>") for a non-zero PETSc code.
 void petsc_check(PetscErrorCode code, const char* where);
+
+// Refuses, naming the option and the value, a numeric option whose value is not a number (or an
+// integer option whose value is not an integer): PETSc's own message names neither.
+void require_numbers(std::initializer_list<const char*> reals,
+                     std::initializer_list<const char*> integers);
 
 // Refuses options that no component read (a typo such as -phii must not pass silently).
 void refuse_unused_options();

@@ -2,6 +2,7 @@
 // One exception type for every failure the program reports to its user. The message starts with
 // the component's name ("options: ...", "checkpoint 'run.chk': ..."), so a user sees at once
 // where to look. Library code throws; only main() prints and exits.
+#include <charconv>
 #include <stdexcept>
 #include <string>
 
@@ -24,5 +25,12 @@ class RunError : public Error {
   long long step_;
   double strain_;
 };
+
+// Shortest text that reads back as the same double (0.81, not 0.81000000000000005), for messages.
+inline std::string to_text(double v) {
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
 
 }  // namespace sphero
