@@ -15,30 +15,58 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kHalfPi = 0.5 * kPi;
 
-std::complex<double> ipow(std::complex<double> z, int n) {
-  std::complex<double> r(1.0, 0.0);
-  for (int q = 0; q < n; ++q) r *= z;
-  return r;
+// exp(2 i vartheta) of the direction (x, y), without trig: (x + i y)^2 / (x^2 + y^2).
+std::complex<double> exp2i(double x, double y) {
+  const double q = x * x + y * y;
+  return {(x - y) * (x + y) / q, 2 * x * y / q};
 }
 
-// Antiderivative of ((u + i)/(u - i))^k in u: with (u + i)/(u - i) = 1 + 2i/(u - i),
-// sum_j C(k, j) (2i)^j I_j(u), I_0 = u, I_1 = log(u - i), I_j = (u - i)^(1-j) / (1 - j).
-// log(u - i) is continuous for real u (u - i never meets the branch cut).
-std::complex<double> flat_antiderivative(int k, double u) {
-  const std::complex<double> two_i(0.0, 2.0), w(u, -1.0);
-  std::complex<double> sum(u, 0.0), pow2i(1.0, 0.0);
-  double binom = 1.0;
-  for (int j = 1; j <= k; ++j) {
-    binom = binom * double(k - j + 1) / double(j);
-    pow2i *= two_i;
-    const std::complex<double> I = j == 1 ? std::log(w) : 1.0 / (double(1 - j) * ipow(w, j - 1));
-    sum += binom * pow2i * I;
+// exp(2 i vartheta) of the surface point at folded arc coordinate l in [0, H) (see the header).
+std::complex<double> exp2i_of_arc(double l, double alpha) {
+  if (l < kHalfPi) return exp2i(alpha + std::cos(l), std::sin(l));
+  if (l <= kHalfPi + 2 * alpha) return exp2i(alpha - (l - kHalfPi), 1.0);
+  const double phi = l - 2 * alpha;
+  return exp2i(std::cos(phi) - alpha, std::sin(phi));
+}
+
+// Means of exp(2 i k vartheta) = ((u + i)/(u - i))^k, k = 1..kmax, over u in [a, b], b >= a, in
+// closed form (a == b: the value at a). With (u + i)/(u - i) = 1 + 2i/(u - i) the mean is
+//   1 + sum_{j>=1} C(k, j) (2i)^j D_j / (b - a),
+//   D_1 = log((b - i)/(a - i)),  D_j = (w_b^(j-1) - w_a^(j-1)) / (1 - j),  w = 1/(u - i).
+// Both are free of cancellation: (b - i)/(a - i) = (1 + ab + i (b - a))/(1 + a^2) has its
+// argument in (0, pi) (the principal log is the difference of the logs) and
+// w_b^n - w_a^n = -(b - a) w_a w_b S_n with S_n = sum_{p<n} w_b^p w_a^(n-1-p), so the length
+// divides out exactly and short stretches need no special treatment.
+void flat_means(int kmax, double a, double b, std::complex<double>* out) {
+  const double len = b - a, qa = 1 + a * a;
+  if (!(len > 0)) {
+    const std::complex<double> e = exp2i(a, 1.0);
+    out[0] = e;
+    for (int k = 1; k < kmax; ++k) out[k] = out[k - 1] * e;
+    return;
   }
-  return sum;
-}
-
-std::complex<double> flat_exp(int k, double u) {
-  return ipow(std::complex<double>(u, 1.0) / std::complex<double>(u, -1.0), k);
+  const std::complex<double> two_i(0.0, 2.0);
+  const std::complex<double> d1(0.5 * std::log1p(len * (a + b) / qa) / len,
+                                std::atan2(len, 1 + a * b) / len);
+  const std::complex<double> wa(a / qa, 1 / qa), wb(b / (1 + b * b), 1 / (1 + b * b));
+  const std::complex<double> wab = wa * wb;
+  for (int k = 0; k < kmax; ++k) out[k] = 1.0;
+  // D_j / len for j = 1, 2, ..., added to every k >= j with C(k, j) (2i)^j; S_n by
+  // S_{n+1} = w_b^n + w_a S_n.
+  std::complex<double> dj = d1, s(1.0, 0.0), wbn(1.0, 0.0), pow2i(1.0, 0.0);
+  for (int j = 1; j <= kmax; ++j) {
+    if (j > 1) {
+      dj = wab * s / double(j - 1);
+      wbn *= wb;
+      s = wbn + wa * s;
+    }
+    pow2i *= two_i;
+    double binom = 1.0;  // C(k, j), from C(j, j) = 1
+    for (int k = j; k <= kmax; ++k) {
+      if (k > j) binom = binom * double(k) / double(k - j);
+      out[k - 1] += binom * pow2i * dj;
+    }
+  }
 }
 
 }  // namespace
@@ -76,21 +104,9 @@ std::complex<double> flat_mean_exp(int m, double lambda_lo, double lambda_hi, do
   // u = x/R on the (folded, upper) flat side.
   double a = alpha - (lambda_hi - kHalfPi), b = alpha - (lambda_lo - kHalfPi);
   if (a > b) std::swap(a, b);
-  const double len = b - a;
-  if (!(len > 0)) return flat_exp(k, a);
-  if (len < 0.05) {
-    // The integrand's poles sit at u = +-i, at least 1 away: 5-point Gauss-Legendre on a stretch
-    // this short is exact to rounding.
-    static const double x[5] = {0.0, 0.5384693101056831, -0.5384693101056831, 0.9061798459386640,
-                                -0.9061798459386640};
-    static const double wt[5] = {0.5688888888888889, 0.4786286704993665, 0.4786286704993665,
-                                 0.2369268850561891, 0.2369268850561891};
-    const double mid = 0.5 * (a + b), half = 0.5 * len;
-    std::complex<double> s(0.0, 0.0);
-    for (int q = 0; q < 5; ++q) s += wt[q] * flat_exp(k, mid + half * x[q]);
-    return 0.5 * s;
-  }
-  return (flat_antiderivative(k, b) - flat_antiderivative(k, a)) / len;
+  std::vector<std::complex<double>> means(std::size_t(k));
+  flat_means(k, a, b, means.data());
+  return means.back();
 }
 
 LocationBins::LocationBins(double alpha, int cap_bins, int flat_bins)
@@ -172,9 +188,13 @@ void ContactLocationHistogram::check_open() const {
 }
 
 void ContactLocationHistogram::add_point(double lambda, double w, double f) {
+  add_point(lambda, exp2i_of_arc(bins_.fold(lambda), bins_.alpha()), w, f);
+}
+
+void ContactLocationHistogram::add_point(double lambda, std::complex<double> e2, double w,
+                                         double f) {
   check_open();
   const std::size_t k = bins_.bin_of_arc(lambda);
-  const double v = angle_from_arc(bins_.fold(lambda), bins_.alpha());
   double* r = row();
   r[k] += w;
   r[nb_ + k] += w * f;
@@ -182,14 +202,18 @@ void ContactLocationHistogram::add_point(double lambda, double w, double f) {
   r[2 * nb_ + 1] += w * f;
   sample_.weight += w;
   if (bins_.is_flat(k)) sample_.flat_weight += w;
-  for (std::size_t q = 0; q < kContactOrders.size(); ++q) {
-    const double m = kContactOrders[q];
-    const std::complex<double> z = w * std::polar(1.0, m * v);
-    r[2 * nb_ + 2 + 2 * q] += z.real();
-    r[2 * nb_ + 3 + 2 * q] += z.imag();
-    sample_.z[q] += z;
-  }
+  // exp(i m vartheta) for m = 2, 4, 6 by powers of exp(2 i vartheta).
+  const std::complex<double> e4 = e2 * e2;
+  add_orders(r, {w * e2, w * e4, w * (e4 * e2)});
   r[2 * nb_ + 8] += 1;
+}
+
+void ContactLocationHistogram::add_orders(double* r, const std::array<std::complex<double>, 3>& z) {
+  for (std::size_t q = 0; q < kContactOrders.size(); ++q) {
+    r[2 * nb_ + 2 + 2 * q] += z[q].real();
+    r[2 * nb_ + 3 + 2 * q] += z[q].imag();
+    sample_.z[q] += z[q];
+  }
 }
 
 void ContactLocationHistogram::add_angle(double vartheta, double w, double f) {
@@ -225,12 +249,13 @@ void ContactLocationHistogram::add_stretch(double lambda_lo, double lambda_hi, d
   r[2 * nb_ + 1] += w * f;
   sample_.weight += w;
   sample_.flat_weight += w;
-  for (std::size_t q = 0; q < kContactOrders.size(); ++q) {
-    const std::complex<double> z = w * flat_mean_exp(kContactOrders[q], a, b, bins_.alpha());
-    r[2 * nb_ + 2 + 2 * q] += z.real();
-    r[2 * nb_ + 3 + 2 * q] += z.imag();
-    sample_.z[q] += z;
-  }
+  // m = 2, 4, 6 are k = 1, 2, 3 of the flat-side means; u = x/R runs opposite to lambda.
+  static_assert(kContactOrders[0] == 2 && kContactOrders[1] == 4 && kContactOrders[2] == 6);
+  const double alpha = bins_.alpha();
+  std::array<std::complex<double>, 3> z;
+  flat_means(3, alpha - (b - kHalfPi), alpha - (a - kHalfPi), z.data());
+  for (std::complex<double>& x : z) x *= w;
+  add_orders(r, z);
   r[2 * nb_ + 8] += 1;
 }
 

@@ -1,5 +1,11 @@
 #include "sphero/measure/stress.hpp"
 
+// GCC 12 reports a false -Wmaybe-uninitialized inside its own AVX-512 intrinsics when Eigen's
+// vectorised 2x2 solver is inlined with -march=native.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <Eigen/Dense>
+#pragma GCC diagnostic pop
 #include <cmath>
 #include <limits>
 
@@ -43,5 +49,20 @@ Rheology rheology(const Tensor2& t, double gdot) {
   h.eta_p = h.p / gdot;
   return h;
 }
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+PrincipalStress principal_stress(const Tensor2& t) {
+  Eigen::Matrix2d m;
+  const double off = 0.5 * (t.xy + t.yx);
+  m << t.xx, off, off, t.yy;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(m);  // eigenvalues ascending
+  const Eigen::Vector2d e = es.eigenvectors().col(0);
+  double th = std::atan2(e.y(), e.x()) * 180.0 / kPi;
+  while (th < 0) th += 180.0;
+  while (th >= 180.0) th -= 180.0;
+  return {es.eigenvalues()(1), es.eigenvalues()(0), th};
+}
+#pragma GCC diagnostic pop
 
 }  // namespace sphero

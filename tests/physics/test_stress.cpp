@@ -15,6 +15,7 @@
 #include <random>
 #include <vector>
 
+#include "random_configs.hpp"
 #include "sphero/dynamics/equations_of_motion.hpp"
 #include "sphero/dynamics/initial_state.hpp"
 #include "sphero/forces/force_field.hpp"
@@ -213,6 +214,22 @@ double minimal_axis_deg(const Tensor2& t) {
   while (th < 0) th += 180;
   while (th >= 180) th -= 180;
   return th;
+}
+
+// Eigen's eigen-solver against the closed forms: sigma = (p+ - p-)/2, p = (p+ + p-)/2 and the
+// minimal axis at theta_minus (mod 180 degrees).
+TEST(Rheology, PrincipalStressesByEigenAgreeWithTheClosedForms) {
+  test::Rng rng(77);
+  for (int k = 0; k < 1000; ++k) {
+    const Tensor2 t{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)};
+    const Rheology h = rheology(t, 1.0);
+    const PrincipalStress ps = principal_stress(t);
+    EXPECT_NEAR(0.5 * (ps.p_plus - ps.p_minus), h.sigma, 1e-12) << k;
+    EXPECT_NEAR(0.5 * (ps.p_plus + ps.p_minus), h.p, 1e-12) << k;
+    double d = std::abs(ps.minor_axis_deg - h.theta_minus_deg);
+    d = std::min(d, 180.0 - d);
+    EXPECT_LT(d, 1e-6) << k;  // atan2 of a double angle vs an eigenvector: rounding only
+  }
 }
 
 TEST(Rheology, HandComputedCases) {

@@ -107,6 +107,8 @@ class ContactLocationHistogram {
   void begin_sample(long long sample);
   // A contact at arc coordinate lambda with weight w and force magnitude f (units: k_e / length).
   void add_point(double lambda, double w, double f);
+  // The same with e2 = exp(2 i vartheta) of the point given (from its surface vector: no trig).
+  void add_point(double lambda, std::complex<double> e2, double w, double f);
   // Convenience: the same at polar angle vartheta (folded mod pi).
   void add_angle(double vartheta, double w, double f);
   // A side-to-side contact: weight w spread uniformly per unit length over [lambda_lo, lambda_hi]
@@ -135,6 +137,7 @@ class ContactLocationHistogram {
   std::size_t width() const { return 2 * nb_ + 10; }
   double* row() { return &current_[0]; }
   void check_open() const;
+  void add_orders(double* r, const std::array<std::complex<double>, 3>& z);  // w exp(i m vartheta)
   std::vector<double> evaluate(const std::vector<double>& sums,
                                const std::vector<double>& ref) const;
 

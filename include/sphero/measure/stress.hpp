@@ -33,4 +33,12 @@ struct Rheology {
 };
 Rheology rheology(const Tensor2& mean_total, double gdot);
 
+// Principal stresses of the symmetric part, p_plus >= p_minus (= p +- sigma), and the direction of
+// the minimal axis e_minus as an angle from the flow direction in [0, 180) degrees, by Eigen's
+// self-adjoint eigen-solver: an independent route to sigma and theta_minus.
+struct PrincipalStress {
+  double p_plus, p_minus, minor_axis_deg;
+};
+PrincipalStress principal_stress(const Tensor2& t);
+
 }  // namespace sphero
