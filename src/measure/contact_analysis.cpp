@@ -7,6 +7,7 @@
 
 #include "sphero/core/error.hpp"
 #include "sphero/geometry/shape.hpp"
+#include "sphero/measure/contact_location.hpp"
 
 namespace sphero {
 
@@ -28,10 +29,12 @@ ContactEnd contact_end(double sp, double ox, double oy, double ux, double uy, do
   double oa = ox * ux + oy * uy;   // offset S - P along e = u
   double ob = -ox * uy + oy * ux;  // and along e_perp = (-uy, ux)
   const double sa = sp + oa, sb = ob;
-  double v = std::atan2(sb, sa);
+  double v = atan2_fast(sb, sa);
   if (v < 0) v += kPi;
   if (v >= kPi) v -= kPi;
   e.vartheta = v;
+  const double q = sa * sa + sb * sb;
+  e.e2 = {(sa - sb) * (sa + sb) / q, 2 * sa * sb / q};
 
   const double alpha = R > 0 ? A / R : 0.0, c0 = kHalfPi + alpha, H = kPi + 2 * alpha;
   const int side = ob >= 0 ? 1 : -1;
@@ -42,7 +45,7 @@ ContactEnd contact_end(double sp, double ox, double oy, double ux, double uy, do
     // On a cap: fold the lower half onto the upper (point reflection: the other end, -o).
     double s = sp;
     if (sb < 0 || (sb == 0 && sa < 0)) s = -s, oa = -oa, ob = -ob;
-    const double phi = std::atan2(ob, oa);  // angle about the cap centre, [0, pi] after folding
+    const double phi = atan2_fast(ob, oa);  // angle about the cap centre, [0, pi] after folding
     double lam;
     if (!(A > 0)) {
       lam = phi;  // disk: lambda = vartheta
@@ -96,10 +99,20 @@ double ContactSample::type_fraction(ContactType t) const {
 ContactSample analyze_contacts(const Configuration& c, const std::vector<std::int32_t>& first,
                                const std::vector<std::int32_t>& second,
                                const ContactAnalysisOptions& options) {
+  ContactSample s;
+  analyze_contacts(c, first, second, options, s);
+  return s;
+}
+
+void analyze_contacts(const Configuration& c, const std::vector<std::int32_t>& first,
+                      const std::vector<std::int32_t>& second,
+                      const ContactAnalysisOptions& options, ContactSample& s) {
   options.validate();
   if (first.size() != second.size()) throw Error("contact analysis: pair lists differ in length");
-  ContactSample s;
   s.num_particles = c.size();
+  s.contacts.clear();
+  s.by_type = {};
+  s.wide_side_to_side = 0;
   s.types_defined = c.size() > 0;
   for (std::size_t p = 0; p < c.size(); ++p) s.types_defined = s.types_defined && c.A[p] > 0;
   for (std::size_t k = 0; k < first.size(); ++k) {
@@ -109,16 +122,22 @@ ContactSample analyze_contacts(const Configuration& c, const std::vector<std::in
                   ")");
     double dx = c.x[i] - c.x[j], dy = c.y[i] - c.y[j];
     c.box.nearest_image(dx, dy);
+    // Spine points lie within A of the centre, so pairs beyond R_i + R_j + A_i + A_j are apart
+    // (neither touching nor crossed); the margin dwarfs any rounding of the spine distance.
+    const double reach = c.R[i] + c.R[j] + c.A[i] + c.A[j];
+    if (dx * dx + dy * dy > reach * reach * (1 + 1e-9)) continue;
     const SpinePair pair{dx, dy, c.ux[i], c.uy[i], c.ux[j], c.uy[j], c.A[i], c.A[j]};
-    ContactRecord r;
-    const ContactStatus st = evaluate_contact(pair, c.R[i], c.R[j], r.law);
+    Contact law;
+    const ContactStatus st = evaluate_contact(pair, c.R[i], c.R[j], law);
     if (st == ContactStatus::Crossed)
       throw Error("contact analysis: the spines of particles " + std::to_string(i) + " and " +
                   std::to_string(j) + " cross");
     if (st == ContactStatus::Apart) continue;
+    ContactRecord& r = s.contacts.emplace_back();
+    r.law = law;
     r.i = std::int32_t(i);
     r.j = std::int32_t(j);
-    r.force = std::hypot(r.law.fx, r.law.fy);
+    r.force = std::sqrt(r.law.fx * r.law.fx + r.law.fy * r.law.fy);  // no overflow possible
     const bool ss = r.law.type == ContactType::SideToSide;
     r.at_i = contact_end(r.law.s, -c.R[i] * r.law.nx, -c.R[i] * r.law.ny, c.ux[i], c.uy[i], c.R[i],
                          c.A[i], ss, r.law.on_flat_i, r.law.on_i);
@@ -126,10 +145,8 @@ ContactSample analyze_contacts(const Configuration& c, const std::vector<std::in
                          c.A[j], ss, r.law.on_flat_j, r.law.on_j);
     ++s.by_type[std::size_t(r.law.type)];
     if (ss && r.law.d - r.law.r > 2 * std::min(c.A[i], c.A[j])) ++s.wide_side_to_side;
-    s.contacts.push_back(r);
   }
   find_rattlers(s, options.side_weight);
-  return s;
 }
 
 ContactSample analyze_contacts(const Configuration& c, const NeighborList& nl,

@@ -15,6 +15,11 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kHalfPi = 0.5 * kPi;
 
+// a * b without std::complex's NaN recovery (operands here are finite).
+std::complex<double> mul(std::complex<double> a, std::complex<double> b) {
+  return {a.real() * b.real() - a.imag() * b.imag(), a.real() * b.imag() + a.imag() * b.real()};
+}
+
 // exp(2 i vartheta) of the direction (x, y), without trig: (x + i y)^2 / (x^2 + y^2).
 std::complex<double> exp2i(double x, double y) {
   const double q = x * x + y * y;
@@ -38,33 +43,33 @@ std::complex<double> exp2i_of_arc(double l, double alpha) {
 // w_b^n - w_a^n = -(b - a) w_a w_b S_n with S_n = sum_{p<n} w_b^p w_a^(n-1-p), so the length
 // divides out exactly and short stretches need no special treatment.
 void flat_means(int kmax, double a, double b, std::complex<double>* out) {
-  const double len = b - a, qa = 1 + a * a;
+  const double len = b - a;
   if (!(len > 0)) {
     const std::complex<double> e = exp2i(a, 1.0);
     out[0] = e;
-    for (int k = 1; k < kmax; ++k) out[k] = out[k - 1] * e;
+    for (int k = 1; k < kmax; ++k) out[k] = mul(out[k - 1], e);
     return;
   }
-  const std::complex<double> two_i(0.0, 2.0);
-  const std::complex<double> d1(0.5 * std::log1p(len * (a + b) / qa) / len,
-                                std::atan2(len, 1 + a * b) / len);
-  const std::complex<double> wa(a / qa, 1 / qa), wb(b / (1 + b * b), 1 / (1 + b * b));
-  const std::complex<double> wab = wa * wb;
+  const double ia = 1 / (1 + a * a), ib = 1 / (1 + b * b), il = 1 / len;
+  const std::complex<double> wa(a * ia, ia), wb(b * ib, ib), wab = mul(wa, wb);
   for (int k = 0; k < kmax; ++k) out[k] = 1.0;
   // D_j / len for j = 1, 2, ..., added to every k >= j with C(k, j) (2i)^j; S_n by
   // S_{n+1} = w_b^n + w_a S_n.
-  std::complex<double> dj = d1, s(1.0, 0.0), wbn(1.0, 0.0), pow2i(1.0, 0.0);
+  std::complex<double> dj(0.5 * std::log1p(len * (a + b) * ia) * il,
+                          atan2_fast(len, 1 + a * b) * il);
+  std::complex<double> s(1.0, 0.0), wbn(1.0, 0.0), pow2i(1.0, 0.0);
   for (int j = 1; j <= kmax; ++j) {
     if (j > 1) {
-      dj = wab * s / double(j - 1);
-      wbn *= wb;
-      s = wbn + wa * s;
+      dj = mul(wab, s) / double(j - 1);
+      wbn = mul(wbn, wb);
+      s = wbn + mul(wa, s);
     }
-    pow2i *= two_i;
+    pow2i = mul(pow2i, {0.0, 2.0});  // exact
+    const std::complex<double> term = mul(pow2i, dj);
     double binom = 1.0;  // C(k, j), from C(j, j) = 1
     for (int k = j; k <= kmax; ++k) {
       if (k > j) binom = binom * double(k) / double(k - j);
-      out[k - 1] += binom * pow2i * dj;
+      out[k - 1] += binom * term;
     }
   }
 }
@@ -104,7 +109,7 @@ std::complex<double> flat_mean_exp(int m, double lambda_lo, double lambda_hi, do
   // u = x/R on the (folded, upper) flat side.
   double a = alpha - (lambda_hi - kHalfPi), b = alpha - (lambda_lo - kHalfPi);
   if (a > b) std::swap(a, b);
-  std::vector<std::complex<double>> means(std::size_t(k));
+  std::vector<std::complex<double>> means(static_cast<std::size_t>(k));
   flat_means(k, a, b, means.data());
   return means.back();
 }
@@ -142,24 +147,6 @@ LocationBins::LocationBins(double alpha, int cap_bins, int flat_bins)
   angle_edges_[n] = kPi;
 }
 
-double LocationBins::fold(double lambda) const {
-  const double H = half_perimeter();
-  double l = lambda - H * std::floor(lambda / H);
-  if (l >= H) l -= H;
-  return l > 0 ? l : 0.0;
-}
-
-std::size_t LocationBins::bin_of_arc(double lambda) const {
-  const double l = fold(lambda);
-  const auto index = [](double frac, int n) {
-    return std::size_t(std::clamp(int(std::floor(frac * n)), 0, n - 1));
-  };
-  if (l < flat_begin()) return index(l / kHalfPi, cap_bins_);
-  if (l < flat_end())
-    return std::size_t(cap_bins_) + index((l - flat_begin()) / (2 * alpha_), flat_bins_);
-  return std::size_t(cap_bins_ + flat_bins_) + index((l - flat_end()) / kHalfPi, cap_bins_);
-}
-
 ContactLocationHistogram::ContactLocationHistogram(const LocationBins& bins,
                                                    std::size_t block_samples)
     : bins_(bins), nb_(bins.size()), block_samples_(block_samples) {
@@ -183,8 +170,8 @@ void ContactLocationHistogram::begin_sample(long long sample) {
   sample_ = SampleSums{};
 }
 
-void ContactLocationHistogram::check_open() const {
-  if (current_block_ < 0) throw Error("contact location: a contact added before begin_sample");
+void ContactLocationHistogram::not_open() {
+  throw Error("contact location: a contact added before begin_sample");
 }
 
 void ContactLocationHistogram::add_point(double lambda, double w, double f) {
@@ -202,17 +189,18 @@ void ContactLocationHistogram::add_point(double lambda, std::complex<double> e2,
   r[2 * nb_ + 1] += w * f;
   sample_.weight += w;
   if (bins_.is_flat(k)) sample_.flat_weight += w;
-  // exp(i m vartheta) for m = 2, 4, 6 by powers of exp(2 i vartheta).
-  const std::complex<double> e4 = e2 * e2;
-  add_orders(r, {w * e2, w * e4, w * (e4 * e2)});
+  // exp(i m vartheta) for m = 2, 4, 6 as powers of exp(2 i vartheta).
+  const std::complex<double> e4 = mul(e2, e2);
+  add_orders(r, {e2, e4, mul(e4, e2)}, w);
   r[2 * nb_ + 8] += 1;
 }
 
-void ContactLocationHistogram::add_orders(double* r, const std::array<std::complex<double>, 3>& z) {
+void ContactLocationHistogram::add_orders(double* r, const Orders& z, double w) {
   for (std::size_t q = 0; q < kContactOrders.size(); ++q) {
-    r[2 * nb_ + 2 + 2 * q] += z[q].real();
-    r[2 * nb_ + 3 + 2 * q] += z[q].imag();
-    sample_.z[q] += z[q];
+    const std::complex<double> wz(w * z[q].real(), w * z[q].imag());
+    r[2 * nb_ + 2 + 2 * q] += wz.real();
+    r[2 * nb_ + 3 + 2 * q] += wz.imag();
+    sample_.z[q] += wz;
   }
 }
 
@@ -222,40 +210,66 @@ void ContactLocationHistogram::add_angle(double vartheta, double w, double f) {
   add_point(arc_from_angle(v, bins_.alpha()), w, f);
 }
 
-void ContactLocationHistogram::add_stretch(double lambda_lo, double lambda_hi, double w, double f) {
-  check_open();
+bool ContactLocationHistogram::clamp_stretch(double lambda_lo, double lambda_hi, double& a,
+                                             double& b) const {
   const double fb = bins_.flat_begin(), fe = bins_.flat_end();
-  double a = std::clamp(std::min(lambda_lo, lambda_hi), fb, fe);
-  double b = std::clamp(std::max(lambda_lo, lambda_hi), fb, fe);
-  if (!(b > a)) {
-    add_point(std::min(a, std::nextafter(fe, fb)), w, f);
-    return;
+  a = std::clamp(std::min(lambda_lo, lambda_hi), fb, fe);
+  b = std::clamp(std::max(lambda_lo, lambda_hi), fb, fe);
+  if (b > a) return true;
+  a = std::min(a, std::nextafter(fe, fb));
+  return false;
+}
+
+ContactLocationHistogram::Orders ContactLocationHistogram::stretch_orders(double lambda_lo,
+                                                                          double lambda_hi) const {
+  double a, b;
+  const double alpha = bins_.alpha();
+  Orders z;
+  if (!clamp_stretch(lambda_lo, lambda_hi, a, b)) {
+    const std::complex<double> e2 = exp2i_of_arc(bins_.fold(a), alpha), e4 = mul(e2, e2);
+    return {e2, e4, mul(e4, e2)};
   }
-  const std::vector<double>& e = bins_.arc_edges();
-  const std::size_t first = bins_.bin_of_arc(a);
-  const std::size_t last = std::max(first, bins_.bin_of_arc(std::nextafter(b, a)));
-  // Share w by the overlap of the stretch with each flat bin, normalised by the sum of the
-  // overlaps so that the weight is conserved to rounding.
-  double total = 0;
-  for (std::size_t k = first; k <= last; ++k)
-    total += std::max(0.0, std::min(b, e[k + 1]) - std::max(a, e[k]));
+  // m = 2, 4, 6 are k = 1, 2, 3 of the flat-side means; u = x/R runs opposite to lambda.
+  static_assert(kContactOrders[0] == 2 && kContactOrders[1] == 4 && kContactOrders[2] == 6);
+  flat_means(3, alpha - (b - kHalfPi), alpha - (a - kHalfPi), z.data());
+  return z;
+}
+
+void ContactLocationHistogram::add_stretch(double lambda_lo, double lambda_hi, double w, double f) {
+  add_stretch(lambda_lo, lambda_hi, stretch_orders(lambda_lo, lambda_hi), w, f);
+}
+
+void ContactLocationHistogram::add_stretch(double lambda_lo, double lambda_hi, const Orders& z,
+                                           double w, double f) {
+  check_open();
+  double a, b;
   double* r = row();
-  for (std::size_t k = first; k <= last; ++k) {
-    const double share = w * std::max(0.0, std::min(b, e[k + 1]) - std::max(a, e[k])) / total;
-    r[k] += share;
-    r[nb_ + k] += share * f;
+  if (!clamp_stretch(lambda_lo, lambda_hi, a, b)) {
+    // A point (z holds its exp(i m vartheta)).
+    const std::size_t k = bins_.bin_of_arc(a);
+    r[k] += w;
+    r[nb_ + k] += w * f;
+    if (bins_.is_flat(k)) sample_.flat_weight += w;
+  } else {
+    const std::vector<double>& e = bins_.arc_edges();
+    const std::size_t first = bins_.bin_of_arc(a);
+    const std::size_t last = std::max(first, bins_.bin_of_arc(std::nextafter(b, a)));
+    // Share w by the overlap of the stretch with each flat bin, normalised by the sum of the
+    // overlaps so that the weight is conserved to rounding.
+    double total = 0;
+    for (std::size_t k = first; k <= last; ++k)
+      total += std::max(0.0, std::min(b, e[k + 1]) - std::max(a, e[k]));
+    for (std::size_t k = first; k <= last; ++k) {
+      const double share = w * std::max(0.0, std::min(b, e[k + 1]) - std::max(a, e[k])) / total;
+      r[k] += share;
+      r[nb_ + k] += share * f;
+    }
+    sample_.flat_weight += w;
   }
   r[2 * nb_] += w;
   r[2 * nb_ + 1] += w * f;
   sample_.weight += w;
-  sample_.flat_weight += w;
-  // m = 2, 4, 6 are k = 1, 2, 3 of the flat-side means; u = x/R runs opposite to lambda.
-  static_assert(kContactOrders[0] == 2 && kContactOrders[1] == 4 && kContactOrders[2] == 6);
-  const double alpha = bins_.alpha();
-  std::array<std::complex<double>, 3> z;
-  flat_means(3, alpha - (b - kHalfPi), alpha - (a - kHalfPi), z.data());
-  for (std::complex<double>& x : z) x *= w;
-  add_orders(r, z);
+  add_orders(r, z, w);
   r[2 * nb_ + 8] += 1;
 }
 

@@ -74,25 +74,33 @@ void ContactMeasurement::observe(const Configuration& c, const std::vector<std::
                   " has A/R = " + std::to_string(c.A[p] / c.R[p]) +
                   ", but the measurement is set up for alpha = " + std::to_string(alpha_));
   }
-  sample_ = analyze_contacts(c, first, second, ContactAnalysisOptions{options_.side_weight});
+  // Into sample_, reusing its storage (one buffer: the contact list is large and cache-cold
+  // between samples). Should this throw, the half-filled sample is dropped.
+  try {
+    analyze_contacts(c, first, second, ContactAnalysisOptions{options_.side_weight}, sample_);
+  } catch (...) {
+    sample_ = ContactSample{};
+    throw;
+  }
   update(c, sample);
 }
 
 void ContactMeasurement::update(const Configuration& c, long long sample) {
   loc_all_.begin_sample(sample);
   loc_kept_.begin_sample(sample);
-  const auto add = [](ContactLocationHistogram& h, const ContactRecord& r, const ContactEnd& e) {
-    if (r.law.type == ContactType::SideToSide)
-      h.add_stretch(e.arc_lo, e.arc_hi, 1.0, r.force);
-    else
-      h.add_point(e.arc, 1.0, r.force);
-  };
+  // Each end is added to both histograms (the second only for contacts among non-rattlers);
+  // its exp(i m vartheta) is computed once.
   for (const ContactRecord& r : sample_.contacts) {
-    add(loc_all_, r, r.at_i);
-    add(loc_all_, r, r.at_j);
-    if (!sample_.rattler[std::size_t(r.i)] && !sample_.rattler[std::size_t(r.j)]) {
-      add(loc_kept_, r, r.at_i);
-      add(loc_kept_, r, r.at_j);
+    const bool kept = !sample_.rattler[std::size_t(r.i)] && !sample_.rattler[std::size_t(r.j)];
+    for (const ContactEnd* e : {&r.at_i, &r.at_j}) {
+      if (r.law.type == ContactType::SideToSide) {
+        const ContactLocationHistogram::Orders z = loc_all_.stretch_orders(e->arc_lo, e->arc_hi);
+        loc_all_.add_stretch(e->arc_lo, e->arc_hi, z, 1.0, r.force);
+        if (kept) loc_kept_.add_stretch(e->arc_lo, e->arc_hi, z, 1.0, r.force);
+      } else {
+        loc_all_.add_point(e->arc, e->e2, 1.0, r.force);
+        if (kept) loc_kept_.add_point(e->arc, e->e2, 1.0, r.force);
+      }
     }
   }
   orient_.add_sample(sample, c);

@@ -7,6 +7,7 @@
 
 #include "sphero/core/error.hpp"
 #include "sphero/geometry/shape.hpp"
+#include "sphero/measure/contact_location.hpp"  // atan2_fast
 #include "sphero/stats/jackknife.hpp"
 
 namespace sphero {
@@ -17,6 +18,11 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // theta mod pi into [-pi/2, pi/2).
 double fold_half(double t) {
+  if (std::abs(t) <= kPi) {
+    // The same as the remainder below for |t| <= pi (ties at +-pi/2 stay), cheaper; exact.
+    if (t >= 0.5 * kPi) return t - kPi;
+    return t < -0.5 * kPi ? t + kPi : t;
+  }
   t = std::remainder(t, kPi);  // [-pi/2, pi/2]
   return t >= 0.5 * kPi ? t - kPi : t;
 }
@@ -82,7 +88,7 @@ void OrientationHistogram::add_unit(double c2, double s2, double theta) {
 
 void OrientationHistogram::add(double ux, double uy) {
   const double q = ux * ux + uy * uy;
-  add_unit((ux * ux - uy * uy) / q, 2 * ux * uy / q, std::atan2(uy, ux));
+  add_unit((ux * ux - uy * uy) / q, 2 * ux * uy / q, atan2_fast(uy, ux));  // theta for the bin
 }
 
 void OrientationHistogram::add_angle(double theta) {

@@ -21,6 +21,7 @@
 // same in any order; rounds only label it. For disks (A = 0) no contact lies on a flat side.
 // Contact types of disks are meaningless (types_defined = false: fractions are NaN).
 #include <array>
+#include <complex>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -42,6 +43,7 @@ struct ContactEnd {
   double arc = 0;                 // arc coordinate lambda of S, units of R, [0, pi + 2 alpha)
   double arc_lo = 0, arc_hi = 0;  // side-to-side: the stretch on the facing flat side; else arc
   int flat_side = 0;              // +1 / -1: on the flat side with (S - r).e_perp > 0 / < 0; 0: cap
+  std::complex<double> e2{1.0, 0.0};  // exp(2 i vartheta), from S - r without trig
 };
 
 struct ContactRecord {
@@ -87,6 +89,10 @@ ContactEnd contact_end(double sp, double ox, double oy, double ux, double uy, do
 ContactSample analyze_contacts(const Configuration& c, const std::vector<std::int32_t>& first,
                                const std::vector<std::int32_t>& second,
                                const ContactAnalysisOptions& options = {});
+// The same into `out`, reusing its storage (for repeated sampling).
+void analyze_contacts(const Configuration& c, const std::vector<std::int32_t>& first,
+                      const std::vector<std::int32_t>& second,
+                      const ContactAnalysisOptions& options, ContactSample& out);
 // The same over the neighbour list (it holds every touching pair).
 ContactSample analyze_contacts(const Configuration& c, const NeighborList& nl,
                                const ContactAnalysisOptions& options = {});

@@ -32,7 +32,9 @@
 // not depend on restarts). Errors are block jackknife errors (sphero::jackknife) over the complete
 // rows; values use all rows including an incomplete last one. Blocks must outlast the correlation
 // time of the contact network for the errors to be honest (choose block_samples accordingly).
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <complex>
 #include <cstddef>
 #include <string>
@@ -44,6 +46,37 @@ namespace sphero {
 
 inline constexpr std::array<int, 3> kContactOrders = {2, 4, 6};
 
+// atan2(y, x) to within about 1 ulp of std::atan2 (same signs and quadrants, signed zeros
+// included), several times cheaper than libm's correctly rounded one; the measurement takes
+// thousands per sample. t = min/max(|x|, |y|) in [0, 1] is split as atan t = atan c + atan r with
+// c = k/8 nearest t and r = (t - c)/(1 + t c), |r| <= 1/16 (t - c is exact), whose Taylor series
+// to r^13 is exact to 2^-56 relative.
+inline double atan2_fast(double y, double x) {
+  static constexpr double kAtanEighths[9] = {0.0,
+                                             0.12435499454676144,
+                                             0.24497866312686414,
+                                             0.35877067027057225,
+                                             0.4636476090008061,
+                                             0.5585993153435624,
+                                             0.6435011087932844,
+                                             0.7188299996216245,
+                                             0.7853981633974483};
+  constexpr double kPiHalf = 1.5707963267948966, kPiFull = 3.141592653589793;
+  const double ax = std::abs(x), ay = std::abs(y);
+  const bool swap = ay > ax;
+  const double num = swap ? ax : ay, den = swap ? ay : ax;
+  const double t = den > 0 ? num / den : 0.0;
+  const int k = int(t * 8 + 0.5);
+  const double c = 0.125 * k, r = (t - c) / (1 + t * c), r2 = r * r;
+  const double p =
+      r2 * (-1.0 / 3 +
+            r2 * (1.0 / 5 + r2 * (-1.0 / 7 + r2 * (1.0 / 9 + r2 * (-1.0 / 11 + r2 * (1.0 / 13))))));
+  double a = kAtanEighths[k] + (r + r * p);
+  if (swap) a = kPiHalf - a;
+  if (std::signbit(x)) a = kPiFull - a;
+  return std::copysign(a, y);
+}
+
 // Arc coordinate lambda (units of R) of the surface point at polar angle vartheta in [0, pi]:
 // cap: vartheta + asin(alpha sin vartheta); flat: pi/2 + alpha - cot vartheta; left cap by mirror.
 double arc_from_angle(double vartheta, double alpha);
@@ -51,8 +84,8 @@ double arc_from_angle(double vartheta, double alpha);
 double angle_from_arc(double lambda, double alpha);
 // Exact mean of exp(i m vartheta) over a stretch of the flat side, uniform per unit length,
 // lambda in [lambda_lo, lambda_hi] (both on the flat side); m even > 0. With u = x/R,
-// exp(i m vartheta) = ((u + i)/(u - i))^(m/2), integrated in closed form (short stretches by
-// 5-point Gauss-Legendre, exact to rounding there and free of the closed form's cancellation).
+// exp(i m vartheta) = ((u + i)/(u - i))^(m/2), integrated in a closed form free of cancellation
+// (accurate to rounding for any stretch length).
 std::complex<double> flat_mean_exp(int m, double lambda_lo, double lambda_hi, double alpha);
 
 // The bin geometry of the folded surface.
@@ -86,6 +119,27 @@ class LocationBins {
   std::vector<double> arc_edges_, angle_edges_;
 };
 
+// Inline: called for every contact end.
+inline double LocationBins::fold(double lambda) const {
+  const double H = half_perimeter();
+  // Already folded (lambda / H < 1 even after rounding): what the general form gives, exactly.
+  if (lambda >= 0 && lambda < 0.75 * H) return lambda;
+  double l = lambda - H * std::floor(lambda / H);
+  if (l >= H) l -= H;
+  return l > 0 ? l : 0.0;
+}
+
+inline std::size_t LocationBins::bin_of_arc(double lambda) const {
+  const double l = fold(lambda);
+  const auto index = [](double frac, int n) {
+    return std::size_t(std::clamp(int(std::floor(frac * n)), 0, n - 1));
+  };
+  if (l < flat_begin()) return index(l / pi_half_, cap_bins_);
+  if (l < flat_end())
+    return std::size_t(cap_bins_) + index((l - flat_begin()) / (2 * alpha_), flat_bins_);
+  return std::size_t(cap_bins_ + flat_bins_) + index((l - flat_end()) / pi_half_, cap_bins_);
+}
+
 struct LocationResult {
   std::vector<double> P, P_error;  // per bin; see the header comment
   std::vector<double> R, R_error;
@@ -114,6 +168,12 @@ class ContactLocationHistogram {
   // A side-to-side contact: weight w spread uniformly per unit length over [lambda_lo, lambda_hi]
   // on the flat side (clamped to it); its exp(i m vartheta) is the exact mean over the stretch.
   void add_stretch(double lambda_lo, double lambda_hi, double w, double f);
+  // exp(i m vartheta), m = kContactOrders, that add_stretch gives a stretch (the mean over it,
+  // clamped to the flat side), and add_stretch with them precomputed: one contact added to
+  // several histograms computes them once.
+  using Orders = std::array<std::complex<double>, 3>;
+  Orders stretch_orders(double lambda_lo, double lambda_hi) const;
+  void add_stretch(double lambda_lo, double lambda_hi, const Orders& z, double w, double f);
 
   const LocationBins& bins() const { return bins_; }
   std::size_t block_samples() const { return block_samples_; }
@@ -136,8 +196,13 @@ class ContactLocationHistogram {
   // samples.
   std::size_t width() const { return 2 * nb_ + 10; }
   double* row() { return &current_[0]; }
-  void check_open() const;
-  void add_orders(double* r, const std::array<std::complex<double>, 3>& z);  // w exp(i m vartheta)
+  void check_open() const {
+    if (current_block_ < 0) not_open();
+  }
+  [[noreturn]] static void not_open();
+  void add_orders(double* r, const Orders& z, double w);  // adds w exp(i m vartheta)
+  // The stretch [a, b] clamped to the flat side; false if it is empty (then a point at a).
+  bool clamp_stretch(double lambda_lo, double lambda_hi, double& a, double& b) const;
   std::vector<double> evaluate(const std::vector<double>& sums,
                                const std::vector<double>& ref) const;
 
