@@ -127,14 +127,16 @@ void analyze_contacts(const Configuration& c, const std::vector<std::int32_t>& f
     const double reach = c.R[i] + c.R[j] + c.A[i] + c.A[j];
     if (dx * dx + dy * dy > reach * reach * (1 + 1e-9)) continue;
     const SpinePair pair{dx, dy, c.ux[i], c.uy[i], c.ux[j], c.uy[j], c.A[i], c.A[j]};
-    Contact law;
-    const ContactStatus st = evaluate_contact(pair, c.R[i], c.R[j], law);
-    if (st == ContactStatus::Crossed)
-      throw Error("contact analysis: the spines of particles " + std::to_string(i) + " and " +
-                  std::to_string(j) + " cross");
-    if (st == ContactStatus::Apart) continue;
+    // Straight into a new record (no copy of the large Contact); dropped unless touching.
     ContactRecord& r = s.contacts.emplace_back();
-    r.law = law;
+    const ContactStatus st = evaluate_contact(pair, c.R[i], c.R[j], r.law);
+    if (st != ContactStatus::Touching) {
+      s.contacts.pop_back();
+      if (st == ContactStatus::Crossed)
+        throw Error("contact analysis: the spines of particles " + std::to_string(i) + " and " +
+                    std::to_string(j) + " cross");
+      continue;
+    }
     r.i = std::int32_t(i);
     r.j = std::int32_t(j);
     r.force = std::sqrt(r.law.fx * r.law.fx + r.law.fy * r.law.fy);  // no overflow possible

@@ -180,18 +180,34 @@ void ContactLocationHistogram::add_point(double lambda, double w, double f) {
 
 void ContactLocationHistogram::add_point(double lambda, std::complex<double> e2, double w,
                                          double f) {
+  add_point(lambda, e2, w, f, nullptr);
+}
+
+void ContactLocationHistogram::add_point(double lambda, std::complex<double> e2, double w, double f,
+                                         ContactLocationHistogram* also) {
   check_open();
+  if (also) also->check_open();
   const std::size_t k = bins_.bin_of_arc(lambda);
+  const bool flat = bins_.is_flat(k);
+  // exp(i m vartheta) for m = 2, 4, 6 as powers of exp(2 i vartheta).
+  const std::complex<double> e4 = mul(e2, e2);
+  const Orders z = {e2, e4, mul(e4, e2)};
+  for (ContactLocationHistogram* h : {this, also}) {
+    if (!h) continue;
+    double* r = h->row();
+    r[k] += w;
+    r[nb_ + k] += w * f;
+    if (flat) h->sample_.flat_weight += w;
+    h->add_totals(z, w, f);
+  }
+}
+
+void ContactLocationHistogram::add_totals(const Orders& z, double w, double f) {
   double* r = row();
-  r[k] += w;
-  r[nb_ + k] += w * f;
   r[2 * nb_] += w;
   r[2 * nb_ + 1] += w * f;
   sample_.weight += w;
-  if (bins_.is_flat(k)) sample_.flat_weight += w;
-  // exp(i m vartheta) for m = 2, 4, 6 as powers of exp(2 i vartheta).
-  const std::complex<double> e4 = mul(e2, e2);
-  add_orders(r, {e2, e4, mul(e4, e2)}, w);
+  add_orders(r, z, w);
   r[2 * nb_ + 8] += 1;
 }
 
@@ -241,36 +257,45 @@ void ContactLocationHistogram::add_stretch(double lambda_lo, double lambda_hi, d
 
 void ContactLocationHistogram::add_stretch(double lambda_lo, double lambda_hi, const Orders& z,
                                            double w, double f) {
+  add_stretch(lambda_lo, lambda_hi, z, w, f, nullptr);
+}
+
+void ContactLocationHistogram::add_stretch(double lambda_lo, double lambda_hi, const Orders& z,
+                                           double w, double f, ContactLocationHistogram* also) {
   check_open();
+  if (also) also->check_open();
   double a, b;
-  double* r = row();
-  if (!clamp_stretch(lambda_lo, lambda_hi, a, b)) {
+  std::size_t first, last;
+  const bool stretch = clamp_stretch(lambda_lo, lambda_hi, a, b);
+  if (!stretch) {
     // A point (z holds its exp(i m vartheta)).
-    const std::size_t k = bins_.bin_of_arc(a);
-    r[k] += w;
-    r[nb_ + k] += w * f;
-    if (bins_.is_flat(k)) sample_.flat_weight += w;
+    first = last = bins_.bin_of_arc(a);
+    shares_.assign(1, w);
   } else {
     const std::vector<double>& e = bins_.arc_edges();
-    const std::size_t first = bins_.bin_of_arc(a);
-    const std::size_t last = std::max(first, bins_.bin_of_arc(std::nextafter(b, a)));
+    first = bins_.bin_of_arc(a);
+    last = std::max(first, bins_.bin_of_arc(std::nextafter(b, a)));
     // Share w by the overlap of the stretch with each flat bin, normalised by the sum of the
     // overlaps so that the weight is conserved to rounding.
+    shares_.resize(last - first + 1);
     double total = 0;
-    for (std::size_t k = first; k <= last; ++k)
-      total += std::max(0.0, std::min(b, e[k + 1]) - std::max(a, e[k]));
     for (std::size_t k = first; k <= last; ++k) {
-      const double share = w * std::max(0.0, std::min(b, e[k + 1]) - std::max(a, e[k])) / total;
-      r[k] += share;
-      r[nb_ + k] += share * f;
+      shares_[k - first] = std::max(0.0, std::min(b, e[k + 1]) - std::max(a, e[k]));
+      total += shares_[k - first];
     }
-    sample_.flat_weight += w;
+    for (double& sh : shares_) sh = w * sh / total;
   }
-  r[2 * nb_] += w;
-  r[2 * nb_ + 1] += w * f;
-  sample_.weight += w;
-  add_orders(r, z, w);
-  r[2 * nb_ + 8] += 1;
+  const bool flat = stretch || bins_.is_flat(first);
+  for (ContactLocationHistogram* h : {this, also}) {
+    if (!h) continue;
+    double* r = h->row();
+    for (std::size_t k = first; k <= last; ++k) {
+      r[k] += shares_[k - first];
+      r[nb_ + k] += shares_[k - first] * f;
+    }
+    if (flat) h->sample_.flat_weight += w;
+    h->add_totals(z, w, f);
+  }
 }
 
 // All results from summed (or averaged: only ratios enter) row entries. With ref (the full

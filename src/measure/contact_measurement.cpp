@@ -93,13 +93,12 @@ void ContactMeasurement::update(const Configuration& c, long long sample) {
   for (const ContactRecord& r : sample_.contacts) {
     const bool kept = !sample_.rattler[std::size_t(r.i)] && !sample_.rattler[std::size_t(r.j)];
     for (const ContactEnd* e : {&r.at_i, &r.at_j}) {
+      ContactLocationHistogram* also = kept ? &loc_kept_ : nullptr;
       if (r.law.type == ContactType::SideToSide) {
         const ContactLocationHistogram::Orders z = loc_all_.stretch_orders(e->arc_lo, e->arc_hi);
-        loc_all_.add_stretch(e->arc_lo, e->arc_hi, z, 1.0, r.force);
-        if (kept) loc_kept_.add_stretch(e->arc_lo, e->arc_hi, z, 1.0, r.force);
+        loc_all_.add_stretch(e->arc_lo, e->arc_hi, z, 1.0, r.force, also);
       } else {
-        loc_all_.add_point(e->arc, e->e2, 1.0, r.force);
-        if (kept) loc_kept_.add_point(e->arc, e->e2, 1.0, r.force);
+        loc_all_.add_point(e->arc, e->e2, 1.0, r.force, also);
       }
     }
   }

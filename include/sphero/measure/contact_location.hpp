@@ -174,6 +174,12 @@ class ContactLocationHistogram {
   using Orders = std::array<std::complex<double>, 3>;
   Orders stretch_orders(double lambda_lo, double lambda_hi) const;
   void add_stretch(double lambda_lo, double lambda_hi, const Orders& z, double w, double f);
+  // add_point / add_stretch into this histogram and, unless null, into `also` (same bins): the
+  // bins, shares and orders are found once for both (the same bits as two separate calls).
+  void add_point(double lambda, std::complex<double> e2, double w, double f,
+                 ContactLocationHistogram* also);
+  void add_stretch(double lambda_lo, double lambda_hi, const Orders& z, double w, double f,
+                   ContactLocationHistogram* also);
 
   const LocationBins& bins() const { return bins_; }
   std::size_t block_samples() const { return block_samples_; }
@@ -201,6 +207,8 @@ class ContactLocationHistogram {
   }
   [[noreturn]] static void not_open();
   void add_orders(double* r, const Orders& z, double w);  // adds w exp(i m vartheta)
+  // The totals of one contact: W, F, Z_m, points (flat_weight is the caller's).
+  void add_totals(const Orders& z, double w, double f);
   // The stretch [a, b] clamped to the flat side; false if it is empty (then a point at a).
   bool clamp_stretch(double lambda_lo, double lambda_hi, double& a, double& b) const;
   std::vector<double> evaluate(const std::vector<double>& sums,
@@ -215,6 +223,7 @@ class ContactLocationHistogram {
   std::vector<double> rows_;        // closed rows, row-major
   std::vector<double> row_blocks_;  // block number of each closed row
   SampleSums sample_;
+  std::vector<double> shares_;  // scratch of add_stretch
 };
 
 }  // namespace sphero
