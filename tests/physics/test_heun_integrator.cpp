@@ -24,6 +24,7 @@
 #include <utility>
 #include <vector>
 
+#include "same_bits.hpp"
 #include "sphero/core/error.hpp"
 #include "sphero/dynamics/heun_integrator.hpp"
 #include "sphero/dynamics/initial_state.hpp"
@@ -34,9 +35,7 @@
 namespace sphero {
 namespace {
 
-bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
-}
+using test::same_bits;
 bool same_bits(const DynamicState& a, const DynamicState& b) {
   const Configuration &p = a.config, &q = b.config;
   return same_bits(p.x, q.x) && same_bits(p.y, q.y) && same_bits(p.ux, q.ux) &&

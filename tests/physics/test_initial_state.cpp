@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "random_configs.hpp"
+#include "same_bits.hpp"
 #include "sphero/core/error.hpp"
 #include "sphero/dynamics/initial_state.hpp"
 #include "sphero/forces/contact.hpp"
@@ -20,9 +21,7 @@
 namespace sphero {
 namespace {
 
-bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
-}
+using test::same_bits;
 bool same_bits(const Configuration& a, const Configuration& b) {
   return same_bits(a.x, b.x) && same_bits(a.y, b.y) && same_bits(a.ux, b.ux) &&
          same_bits(a.uy, b.uy) && same_bits(a.theta, b.theta) && same_bits(a.R, b.R) &&

@@ -12,15 +12,14 @@
 #include <string>
 #include <vector>
 
+#include "same_bits.hpp"
 #include "sphero/core/error.hpp"
 #include "sphero/run/task_run.hpp"
 
 namespace sphero {
 namespace {
 
-bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
-}
+using test::same_bits;
 bool same_bits(const ArrayMap& a, const ArrayMap& b) {
   if (a.size() != b.size()) return false;
   for (const auto& [k, v] : a) {
