@@ -29,12 +29,8 @@ ContactEnd contact_end(double sp, double ox, double oy, double ux, double uy, do
   double oa = ox * ux + oy * uy;   // offset S - P along e = u
   double ob = -ox * uy + oy * ux;  // and along e_perp = (-uy, ux)
   const double sa = sp + oa, sb = ob;
-  double v = atan2_fast(sb, sa);
-  if (v < 0) v += kPi;
-  if (v >= kPi) v -= kPi;
-  e.vartheta = v;
-  const double q = sa * sa + sb * sb;
-  e.e2 = {(sa - sb) * (sa + sb) / q, 2 * sa * sb / q};
+  e.sa = sa;
+  e.sb = sb;
 
   const double alpha = R > 0 ? A / R : 0.0, c0 = kHalfPi + alpha, H = kPi + 2 * alpha;
   const int side = ob >= 0 ? 1 : -1;
@@ -67,6 +63,13 @@ ContactEnd contact_end(double sp, double ox, double oy, double ux, double uy, do
     e.arc_hi = side > 0 ? c0 - lo / R : c0 + hi / R;
   }
   return e;
+}
+
+double ContactEnd::vartheta() const {
+  double v = atan2_fast(sb, sa);
+  if (v < 0) v += kPi;
+  if (v >= kPi) v -= kPi;
+  return v;
 }
 
 double ContactSample::weighted_contacts() const {
@@ -127,26 +130,27 @@ void analyze_contacts(const Configuration& c, const std::vector<std::int32_t>& f
     const double reach = c.R[i] + c.R[j] + c.A[i] + c.A[j];
     if (dx * dx + dy * dy > reach * reach * (1 + 1e-9)) continue;
     const SpinePair pair{dx, dy, c.ux[i], c.uy[i], c.ux[j], c.uy[j], c.A[i], c.A[j]};
-    // Straight into a new record (no copy of the large Contact); dropped unless touching.
-    ContactRecord& r = s.contacts.emplace_back();
-    const ContactStatus st = evaluate_contact(pair, c.R[i], c.R[j], r.law);
+    // The law into a local (hot) Contact; only the slim record goes into the list.
+    Contact law;
+    const ContactStatus st = evaluate_contact(pair, c.R[i], c.R[j], law);
     if (st != ContactStatus::Touching) {
-      s.contacts.pop_back();
       if (st == ContactStatus::Crossed)
         throw Error("contact analysis: the spines of particles " + std::to_string(i) + " and " +
                     std::to_string(j) + " cross");
       continue;
     }
+    ContactRecord& r = s.contacts.emplace_back();
     r.i = std::int32_t(i);
     r.j = std::int32_t(j);
-    r.force = std::sqrt(r.law.fx * r.law.fx + r.law.fy * r.law.fy);  // no overflow possible
-    const bool ss = r.law.type == ContactType::SideToSide;
-    r.at_i = contact_end(r.law.s, -c.R[i] * r.law.nx, -c.R[i] * r.law.ny, c.ux[i], c.uy[i], c.R[i],
-                         c.A[i], ss, r.law.on_flat_i, r.law.on_i);
-    r.at_j = contact_end(r.law.t, c.R[j] * r.law.nx, c.R[j] * r.law.ny, c.ux[j], c.uy[j], c.R[j],
-                         c.A[j], ss, r.law.on_flat_j, r.law.on_j);
-    ++s.by_type[std::size_t(r.law.type)];
-    if (ss && r.law.d - r.law.r > 2 * std::min(c.A[i], c.A[j])) ++s.wide_side_to_side;
+    r.type = law.type;
+    r.force = std::sqrt(law.fx * law.fx + law.fy * law.fy);  // no overflow possible
+    const bool ss = law.type == ContactType::SideToSide;
+    r.at_i = contact_end(law.s, -c.R[i] * law.nx, -c.R[i] * law.ny, c.ux[i], c.uy[i], c.R[i],
+                         c.A[i], ss, law.on_flat_i, law.on_i);
+    r.at_j = contact_end(law.t, c.R[j] * law.nx, c.R[j] * law.ny, c.ux[j], c.uy[j], c.R[j],
+                         c.A[j], ss, law.on_flat_j, law.on_j);
+    ++s.by_type[std::size_t(law.type)];
+    if (ss && law.d - law.r > 2 * std::min(c.A[i], c.A[j])) ++s.wide_side_to_side;
   }
   find_rattlers(s, options.side_weight);
 }
@@ -158,14 +162,20 @@ ContactSample analyze_contacts(const Configuration& c, const NeighborList& nl,
 
 void find_rattlers(ContactSample& s, int side_weight) {
   const std::size_t n = s.num_particles, nc = s.contacts.size();
-  std::vector<int> count(n, 0), upper(n, 0), lower(n, 0);
-  std::vector<std::size_t> start(n + 1, 0);
+  ContactSample::RattlerScratch& w = s.scratch;
+  std::vector<int>&count = w.count, &upper = w.upper, &lower = w.lower;
+  std::vector<std::uint32_t>&start = w.start, &adj = w.adj, &fill = w.fill;
+  count.assign(n, 0);
+  upper.assign(n, 0);
+  lower.assign(n, 0);
+  start.assign(n + 1, 0);
   for (const ContactRecord& r : s.contacts)
     ++start[std::size_t(r.i) + 1], ++start[std::size_t(r.j) + 1];
   for (std::size_t p = 0; p < n; ++p) start[p + 1] += start[p];
-  std::vector<std::size_t> adj(2 * nc), fill(start.begin(), start.end() - 1);
+  adj.resize(2 * nc);
+  fill.assign(start.begin(), start.end() - 1);
   const auto weight = [&](const ContactRecord& r) {
-    return r.law.type == ContactType::SideToSide ? side_weight : 1;
+    return r.type == ContactType::SideToSide ? side_weight : 1;
   };
   const auto tally = [&](std::size_t p, const ContactEnd& e, int sign) {
     if (e.flat_side > 0) upper[p] += sign;
@@ -174,8 +184,8 @@ void find_rattlers(ContactSample& s, int side_weight) {
   for (std::size_t k = 0; k < nc; ++k) {
     const ContactRecord& r = s.contacts[k];
     const std::size_t i = std::size_t(r.i), j = std::size_t(r.j);
-    adj[fill[i]++] = k;
-    adj[fill[j]++] = k;
+    adj[fill[i]++] = std::uint32_t(k);
+    adj[fill[j]++] = std::uint32_t(k);
     count[i] += weight(r);
     count[j] += weight(r);
     tally(i, r.at_i, 1);
@@ -186,22 +196,24 @@ void find_rattlers(ContactSample& s, int side_weight) {
   };
 
   s.removal_round.assign(n, 0);
-  std::vector<std::size_t> current, next;
+  std::vector<std::uint32_t>&current = w.current, &next = w.next;
+  current.clear();
+  next.clear();
   for (std::size_t p = 0; p < n; ++p)
-    if (is_rattler(p)) s.removal_round[p] = 1, current.push_back(p);
+    if (is_rattler(p)) s.removal_round[p] = 1, current.push_back(std::uint32_t(p));
   int round = 0;
   while (!current.empty()) {
     ++round;
     next.clear();
-    for (const std::size_t p : current) {
-      for (std::size_t a = start[p]; a < start[p + 1]; ++a) {
+    for (const std::uint32_t p : current) {
+      for (std::uint32_t a = start[p]; a < start[p + 1]; ++a) {
         const ContactRecord& r = s.contacts[adj[a]];
-        const bool p_is_i = std::size_t(r.i) == p;
+        const bool p_is_i = std::uint32_t(r.i) == p;
         const std::size_t q = std::size_t(p_is_i ? r.j : r.i);
         if (s.removal_round[q] != 0) continue;  // already going
         count[q] -= weight(r);
         tally(q, p_is_i ? r.at_j : r.at_i, -1);
-        if (is_rattler(q)) s.removal_round[q] = round + 1, next.push_back(q);
+        if (is_rattler(q)) s.removal_round[q] = round + 1, next.push_back(std::uint32_t(q));
       }
     }
     current.swap(next);

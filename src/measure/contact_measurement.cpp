@@ -94,11 +94,11 @@ void ContactMeasurement::update(const Configuration& c, long long sample) {
     const bool kept = !sample_.rattler[std::size_t(r.i)] && !sample_.rattler[std::size_t(r.j)];
     for (const ContactEnd* e : {&r.at_i, &r.at_j}) {
       ContactLocationHistogram* also = kept ? &loc_kept_ : nullptr;
-      if (r.law.type == ContactType::SideToSide) {
+      if (r.type == ContactType::SideToSide) {
         const ContactLocationHistogram::Orders z = loc_all_.stretch_orders(e->arc_lo, e->arc_hi);
         loc_all_.add_stretch(e->arc_lo, e->arc_hi, z, 1.0, r.force, also);
       } else {
-        loc_all_.add_point(e->arc, e->e2, 1.0, r.force, also);
+        loc_all_.add_point(e->arc, e->e2(), 1.0, r.force, also);
       }
     }
   }

@@ -48,6 +48,20 @@ ContactSample analyze(const Configuration& c, int side_weight = 2) {
   return analyze_contacts(c, f, s, ContactAnalysisOptions{side_weight});
 }
 
+// The contact law of a record's pair (nearest image), recomputed: the slim record keeps only
+// the type and the force magnitude of it, which must agree.
+Contact law_of(const Configuration& c, const ContactRecord& r) {
+  const std::size_t i = std::size_t(r.i), j = std::size_t(r.j);
+  double dx = c.x[i] - c.x[j], dy = c.y[i] - c.y[j];
+  c.box.nearest_image(dx, dy);
+  const SpinePair pair{dx, dy, c.ux[i], c.uy[i], c.ux[j], c.uy[j], c.A[i], c.A[j]};
+  Contact law;
+  EXPECT_EQ(evaluate_contact(pair, c.R[i], c.R[j], law), ContactStatus::Touching);
+  EXPECT_EQ(law.type, r.type);
+  EXPECT_EQ(r.force, std::sqrt(law.fx * law.fx + law.fy * law.fy));
+  return law;
+}
+
 // Distance of two angles modulo pi.
 double mod_pi_distance(double a, double b) {
   return std::abs(std::remainder(a - b, kPi));
@@ -70,28 +84,29 @@ TEST(ContactAnalysis, TipToTipPairHasEndForcePointsAndAnglesOnBothParticles) {
   const ContactSample s = analyze(c);
   ASSERT_EQ(s.contacts.size(), 1u);
   const ContactRecord& r = s.contacts[0];
-  EXPECT_EQ(r.law.type, ContactType::TipToTip);
-  EXPECT_NEAR(r.law.s, 1.0, 1e-14);
-  EXPECT_NEAR(r.law.t, -1.4, 1e-14);
+  const Contact law = law_of(c, r);
+  EXPECT_EQ(r.type, ContactType::TipToTip);
+  EXPECT_NEAR(law.s, 1.0, 1e-14);
+  EXPECT_NEAR(law.t, -1.4, 1e-14);
   const double dist = 0.3 * std::sqrt(2.0), d = 1.2;
-  EXPECT_NEAR(r.law.r, dist, 1e-14);
+  EXPECT_NEAR(law.r, dist, 1e-14);
   EXPECT_NEAR(r.force, (1 / d) * (1 - dist / d), 1e-14);
   const double h = std::sqrt(0.5);
-  EXPECT_NEAR(r.law.nx, -h, 1e-14);
-  EXPECT_NEAR(r.law.ny, -h, 1e-14);
+  EXPECT_NEAR(law.nx, -h, 1e-14);
+  EXPECT_NEAR(law.ny, -h, 1e-14);
   // S_i = P_i - R_i n, S_j = P_j + R_j n.
   const double vi = body_angle(1.0 + 0.5 * h, 0.5 * h, 0);
   const double vj = body_angle(1.3 - 0.7 * h - 1.3, 0.3 - 0.7 * h - 1.7, 0.5 * kPi);
   EXPECT_NEAR(vi, std::atan2(0.5 * h, 1 + 0.5 * h), 1e-14);  // the hand value
-  EXPECT_NEAR(r.at_i.vartheta, vi, 1e-13);
-  EXPECT_NEAR(r.at_j.vartheta, vj, 1e-13);
-  EXPECT_GT(r.at_j.vartheta, 0.5 * kPi);  // upper half of j's left-hand cap: not folded to pi - v
+  EXPECT_NEAR(r.at_i.vartheta(), vi, 1e-13);
+  EXPECT_NEAR(r.at_j.vartheta(), vj, 1e-13);
+  EXPECT_GT(r.at_j.vartheta(), 0.5 * kPi);  // upper half of j's left-hand cap: not folded to pi - v
   EXPECT_EQ(r.at_i.flat_side, 0);
   EXPECT_EQ(r.at_j.flat_side, 0);
   // Arc coordinates: cap angle pi/4 on i's right cap; 3 pi/4 on j's left cap, after the flat side.
   EXPECT_NEAR(r.at_i.arc, 0.25 * kPi, 1e-13);
   EXPECT_NEAR(r.at_j.arc, 0.75 * kPi + 2 * 2.0, 1e-13);
-  EXPECT_NEAR(arc_from_angle(r.at_j.vartheta, 2.0), r.at_j.arc, 1e-12);
+  EXPECT_NEAR(arc_from_angle(r.at_j.vartheta(), 2.0), r.at_j.arc, 1e-12);
   EXPECT_EQ(s.types_defined, true);
   EXPECT_DOUBLE_EQ(s.type_fraction(ContactType::TipToTip), 1.0);
   EXPECT_DOUBLE_EQ(s.z(), 1.0);
@@ -110,9 +125,9 @@ TEST(ContactAnalysis, AnglesAreInTheBodyFrameAndIndependentOfPairOrderAndRotatio
     std::reverse(b.begin(), b.end());  // also swaps the roles of i and j
     const ContactSample s = analyze(make_config(b, 20));
     ASSERT_EQ(s.contacts.size(), 1u);
-    EXPECT_NEAR(mod_pi_distance(s.contacts[0].at_j.vartheta, ref.contacts[0].at_i.vartheta), 0,
+    EXPECT_NEAR(mod_pi_distance(s.contacts[0].at_j.vartheta(), ref.contacts[0].at_i.vartheta()), 0,
                 1e-12);
-    EXPECT_NEAR(mod_pi_distance(s.contacts[0].at_i.vartheta, ref.contacts[0].at_j.vartheta), 0,
+    EXPECT_NEAR(mod_pi_distance(s.contacts[0].at_i.vartheta(), ref.contacts[0].at_j.vartheta()), 0,
                 1e-12);
     EXPECT_NEAR(s.contacts[0].at_i.arc, ref.contacts[0].at_j.arc, 1e-12);
   }
@@ -124,19 +139,20 @@ TEST(ContactAnalysis, TipToSidePairTouchesTheLowerFlatSideOfOneAndTheTipOfTheOth
   const ContactSample s = analyze(c);
   ASSERT_EQ(s.contacts.size(), 1u);
   const ContactRecord& r = s.contacts[0];
-  EXPECT_EQ(r.law.type, ContactType::TipToSide);
-  EXPECT_NEAR(r.law.s, 0.2, 1e-14);
-  EXPECT_NEAR(r.law.t, 1.0, 1e-14);
-  EXPECT_NEAR(r.law.nx, 0, 1e-14);
-  EXPECT_NEAR(r.law.ny, 1, 1e-14);
+  const Contact law = law_of(c, r);
+  EXPECT_EQ(r.type, ContactType::TipToSide);
+  EXPECT_NEAR(law.s, 0.2, 1e-14);
+  EXPECT_NEAR(law.t, 1.0, 1e-14);
+  EXPECT_NEAR(law.nx, 0, 1e-14);
+  EXPECT_NEAR(law.ny, 1, 1e-14);
   // S_i = (0.2, -0.5): lower flat side, vartheta = atan2(-0.5, 0.2) + pi.
-  EXPECT_NEAR(r.at_i.vartheta, std::atan2(-0.5, 0.2) + kPi, 1e-13);
+  EXPECT_NEAR(r.at_i.vartheta(), std::atan2(-0.5, 0.2) + kPi, 1e-13);
   EXPECT_EQ(r.at_i.flat_side, -1);
   // Folded: the lower side at x maps to the upper at -x: lambda = pi/2 + alpha + x/R.
   EXPECT_NEAR(r.at_i.arc, 0.5 * kPi + 2 + 0.4, 1e-13);
-  EXPECT_NEAR(angle_from_arc(r.at_i.arc, 2.0), r.at_i.vartheta, 1e-13);
+  EXPECT_NEAR(angle_from_arc(r.at_i.arc, 2.0), r.at_i.vartheta(), 1e-13);
   // S_j is j's upper tip: vartheta = 0 (mod pi).
-  EXPECT_NEAR(mod_pi_distance(r.at_j.vartheta, 0), 0, 1e-13);
+  EXPECT_NEAR(mod_pi_distance(r.at_j.vartheta(), 0), 0, 1e-13);
   EXPECT_EQ(r.at_j.flat_side, 0);
   EXPECT_DOUBLE_EQ(s.type_fraction(ContactType::TipToSide), 1.0);
 }
@@ -147,14 +163,15 @@ TEST(ContactAnalysis, ParallelSideToSideUsesTheMidpointSpreadsOverTheOverlapAndC
   const ContactSample s = analyze(c);
   ASSERT_EQ(s.contacts.size(), 1u);
   const ContactRecord& r = s.contacts[0];
-  EXPECT_EQ(r.law.type, ContactType::SideToSide);
-  EXPECT_TRUE(r.law.parallel_midpoint);
-  EXPECT_NEAR(r.law.s, 0.3, 1e-14);  // middle of the overlap on each spine
-  EXPECT_NEAR(r.law.t, -0.3, 1e-14);
+  const Contact law = law_of(c, r);
+  EXPECT_EQ(r.type, ContactType::SideToSide);
+  EXPECT_TRUE(law.parallel_midpoint);
+  EXPECT_NEAR(law.s, 0.3, 1e-14);  // middle of the overlap on each spine
+  EXPECT_NEAR(law.t, -0.3, 1e-14);
   EXPECT_EQ(r.at_i.flat_side, +1);  // j is above i
   EXPECT_EQ(r.at_j.flat_side, -1);
-  EXPECT_NEAR(r.at_i.vartheta, std::atan2(0.5, 0.3), 1e-13);
-  EXPECT_NEAR(r.at_j.vartheta, std::atan2(0.5, 0.3), 1e-13);  // (-0.3, -0.5) folded
+  EXPECT_NEAR(r.at_i.vartheta(), std::atan2(0.5, 0.3), 1e-13);
+  EXPECT_NEAR(r.at_j.vartheta(), std::atan2(0.5, 0.3), 1e-13);  // (-0.3, -0.5) folded
   // Stretch on the flat side: lambda = pi/2 + alpha - x/R over x in [-0.4, 1] (upper side of i),
   // and pi/2 + alpha + x/R over x in [-1, 0.4] (lower side of j): both [pi/2, pi/2 + 2.8].
   EXPECT_NEAR(r.at_i.arc_lo, 0.5 * kPi, 1e-13);
@@ -200,16 +217,17 @@ TEST(ContactAnalysis, TiltedSideToSideActsAtAnEndButLiesOnTheFacingFlatSides) {
   const ContactSample s = analyze(c);
   ASSERT_EQ(s.contacts.size(), 1u);
   const ContactRecord& r = s.contacts[0];
-  EXPECT_EQ(r.law.type, ContactType::SideToSide);
-  EXPECT_FALSE(r.law.parallel_midpoint);
-  EXPECT_NEAR(r.law.t, -1.0, 1e-14);  // j's left end is the closer stretch end
+  const Contact law = law_of(c, r);
+  EXPECT_EQ(r.type, ContactType::SideToSide);
+  EXPECT_FALSE(law.parallel_midpoint);
+  EXPECT_NEAR(law.t, -1.0, 1e-14);  // j's left end is the closer stretch end
   EXPECT_EQ(r.at_i.flat_side, +1);
   EXPECT_EQ(r.at_j.flat_side, -1);
   // vartheta of the real surface point S_j = P_j + R n, on j's cap next to its flat side.
   const double pjx = 0.6 - std::cos(tilt), pjy = 0.8 - std::sin(tilt);
-  const double vj = body_angle(pjx + 0.5 * r.law.nx - 0.6, pjy + 0.5 * r.law.ny - 0.8, tilt);
-  EXPECT_NEAR(r.at_j.vartheta, vj, 1e-13);
-  EXPECT_NEAR(angle_from_arc(r.at_j.arc, 2.0), r.at_j.vartheta, 1e-12);
+  const double vj = body_angle(pjx + 0.5 * law.nx - 0.6, pjy + 0.5 * law.ny - 0.8, tilt);
+  EXPECT_NEAR(r.at_j.vartheta(), vj, 1e-13);
+  EXPECT_NEAR(angle_from_arc(r.at_j.arc, 2.0), r.at_j.vartheta(), 1e-12);
   // The stretch on i: x in [0.6 - cos(tilt), 1].
   EXPECT_NEAR(r.at_i.arc_lo, 0.5 * kPi + 2 - 1.0 / 0.5, 1e-13);
   EXPECT_NEAR(r.at_i.arc_hi, 0.5 * kPi + 2 - (0.6 - std::cos(tilt)) / 0.5, 1e-13);
@@ -228,10 +246,10 @@ TEST(ContactAnalysis, ContactAcrossTheLeesEdwardsBoundaryMatchesTheSamePairInThe
   const ContactSample a = analyze(bulk), b = analyze(across);
   ASSERT_EQ(a.contacts.size(), 1u);
   ASSERT_EQ(b.contacts.size(), 1u);
-  EXPECT_EQ(a.contacts[0].law.type, b.contacts[0].law.type);
+  EXPECT_EQ(a.contacts[0].type, b.contacts[0].type);
   EXPECT_NEAR(a.contacts[0].force, b.contacts[0].force, 1e-12);
-  EXPECT_NEAR(a.contacts[0].at_i.vartheta, b.contacts[0].at_i.vartheta, 1e-12);
-  EXPECT_NEAR(a.contacts[0].at_j.vartheta, b.contacts[0].at_j.vartheta, 1e-12);
+  EXPECT_NEAR(a.contacts[0].at_i.vartheta(), b.contacts[0].at_i.vartheta(), 1e-12);
+  EXPECT_NEAR(a.contacts[0].at_j.vartheta(), b.contacts[0].at_j.vartheta(), 1e-12);
 }
 
 TEST(ContactAnalysis, CrossedSpinesAreAnError) {
@@ -300,7 +318,7 @@ TEST(ContactAnalysis, ContactsOnBothFlatSidesKeepAParticleWithTwoContacts) {
   const ContactSample once = analyze(c, 1);
   ASSERT_EQ(once.contacts.size(), std::size_t(M));
   for (const ContactRecord& r : once.contacts) {
-    EXPECT_EQ(r.law.type, ContactType::SideToSide);
+    EXPECT_EQ(r.type, ContactType::SideToSide);
     EXPECT_EQ(r.at_i.flat_side * r.at_j.flat_side, -1);  // opposite sides of the two rods
   }
   EXPECT_EQ(once.num_rattlers, 0u);

@@ -39,20 +39,29 @@ struct ContactAnalysisOptions {
 
 // Where a contact touches one of its particles.
 struct ContactEnd {
-  double vartheta = 0;            // polar angle of S in the particle frame, [0, pi)
   double arc = 0;                 // arc coordinate lambda of S, units of R, [0, pi + 2 alpha)
   double arc_lo = 0, arc_hi = 0;  // side-to-side: the stretch on the facing flat side; else arc
+  double sa = 1, sb = 0;          // S - r in the particle frame: along e and along e_perp
   int flat_side = 0;              // +1 / -1: on the flat side with (S - r).e_perp > 0 / < 0; 0: cap
-  std::complex<double> e2{1.0, 0.0};  // exp(2 i vartheta), from S - r without trig
+  // Polar angle of S in the particle frame, [0, pi) (computed on demand: the measurement itself
+  // needs only exp(2 i vartheta)).
+  double vartheta() const;
+  // exp(2 i vartheta), from S - r without trig.
+  std::complex<double> e2() const {
+    const double q = sa * sa + sb * sb;
+    return {(sa - sb) * (sa + sb) / q, 2 * sa * sb / q};
+  }
 };
 
+// One touching pair: only what the later stages read (the full contact law of a pair is
+// evaluate_contact's, recomputed where needed).
 struct ContactRecord {
   std::int32_t i = 0, j = 0;
-  Contact law;       // evaluate_contact's output (type, r, d, n, force, s, t, stretches)
+  ContactType type = ContactType::TipToTip;
   double force = 0;  // |F_ij| = (1/d)(1 - r/d)
   ContactEnd at_i, at_j;
   // Weight in Z: 2 for side-to-side, else 1.
-  int z_weight() const { return law.type == ContactType::SideToSide ? 2 : 1; }
+  int z_weight() const { return type == ContactType::SideToSide ? 2 : 1; }
 };
 
 struct ContactSample {
@@ -67,6 +76,12 @@ struct ContactSample {
   std::size_t num_rattlers = 0;
   int rounds = 0;                     // rounds that removed someone
   double weighted_contacts_kept = 0;  // sum of z_weight over contacts among non-rattlers
+  // Scratch of find_rattlers, kept between samples to reuse its storage (no state).
+  struct RattlerScratch {
+    std::vector<int> count, upper, lower;
+    std::vector<std::uint32_t> start, adj, fill;
+    std::vector<std::uint32_t> current, next;
+  } scratch;
 
   // sum of z_weight over all contacts
   double weighted_contacts() const;
@@ -80,7 +95,7 @@ struct ContactSample {
 
 // Where contact `law` touches particle p: spine parameter sp of the force point, offset
 // o = S - P (lab frame), spine direction u, shape (R, A), the side-to-side stretch [lo, hi] of
-// p's spine (used when law.type is SideToSide) and whether the force point is strictly inside.
+// p's spine (used when side_to_side) and whether the force point is strictly inside.
 ContactEnd contact_end(double sp, double ox, double oy, double ux, double uy, double R, double A,
                        bool side_to_side, bool on_flat, const Stretch& stretch);
 
