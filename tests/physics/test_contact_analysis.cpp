@@ -384,7 +384,7 @@ TEST(ContactAnalysis, NeighbourListGivesTheSameContactsAsAllPairs) {
   for (const ContactSample* s : {&a, &b})
     for (const ContactRecord& r : s->contacts)
       for (const ContactEnd* e : {&r.at_i, &r.at_j})
-        EXPECT_NEAR(mod_pi_distance(angle_from_arc(e->arc, 1.0), e->vartheta), 0, 1e-9);
+        EXPECT_NEAR(mod_pi_distance(angle_from_arc(e->arc, 1.0), e->vartheta()), 0, 1e-9);
 }
 
 // --- ContactMeasurement: state and checkpoints -------------------------------------------------
