@@ -149,24 +149,17 @@ LocationBins::LocationBins(double alpha, int cap_bins, int flat_bins)
 
 ContactLocationHistogram::ContactLocationHistogram(const LocationBins& bins,
                                                    std::size_t block_samples)
-    : bins_(bins), nb_(bins.size()), block_samples_(block_samples) {
+    : bins_(bins), nb_(bins.size()) {
   if (block_samples == 0) throw Error("contact location: block_samples must be >= 1");
-  current_.assign(width(), 0.0);
+  blocks_ = BlockRows(width(), block_samples);
 }
 
 void ContactLocationHistogram::begin_sample(long long sample) {
   if (sample <= last_sample_)
     throw Error("contact location: sample numbers must increase, got " + std::to_string(sample) +
                 " after " + std::to_string(last_sample_));
-  const long long block = sample / (long long)block_samples_;
-  if (current_block_ >= 0 && block != current_block_) {
-    rows_.insert(rows_.end(), current_.begin(), current_.end());
-    row_blocks_.push_back(double(current_block_));
-    std::fill(current_.begin(), current_.end(), 0.0);
-  }
-  current_block_ = block;
+  blocks_.begin_sample(sample);
   last_sample_ = sample;
-  current_[2 * nb_ + 9] += 1;
   sample_ = SampleSums{};
 }
 
@@ -332,28 +325,12 @@ std::vector<double> ContactLocationHistogram::evaluate(const std::vector<double>
 }
 
 LocationResult ContactLocationHistogram::result() const {
-  const std::size_t w = width(), nrows = row_blocks_.size();
-  std::vector<double> sums(current_);
-  for (std::size_t r = 0; r < nrows; ++r)
-    for (std::size_t c = 0; c < w; ++c) sums[c] += rows_[r * w + c];
+  const std::vector<double> sums = blocks_.sums();
   const std::vector<double> value = evaluate(sums, {});
-
-  // Complete rows only for the errors.
-  std::vector<const double*> complete;
-  for (std::size_t r = 0; r < nrows; ++r)
-    if (rows_[r * w + w - 1] == double(block_samples_)) complete.push_back(&rows_[r * w]);
-  if (current_[w - 1] == double(block_samples_)) complete.push_back(current_.data());
-  std::vector<double> error(value.size(), kNaN);
-  if (complete.size() >= 2) {
-    std::vector<std::vector<double>> cols(w, std::vector<double>(complete.size()));
-    for (std::size_t r = 0; r < complete.size(); ++r)
-      for (std::size_t c = 0; c < w; ++c) cols[c][r] = complete[r][c];
-    const std::vector<SeriesView> series(cols.begin(), cols.end());
-    const JackknifeMultiResult jk =
-        jackknife_multi(series, NumBlocks{complete.size()},
-                        [&](const std::vector<double>& means) { return evaluate(means, value); });
-    error = jk.error;
-  }
+  std::size_t complete = 0;  // rows with block_samples samples: the errors use those only
+  const std::vector<double> error =
+      blocks_.errors([&](const std::vector<double>& means) { return evaluate(means, value); },
+                     value.size(), complete);
 
   LocationResult res;
   const std::size_t nq = kContactOrders.size();
@@ -371,19 +348,19 @@ LocationResult ContactLocationHistogram::result() const {
   }
   res.weight = sums[2 * nb_];
   res.points = sums[2 * nb_ + 8];
-  res.blocks = complete.size();
+  res.blocks = complete;
   return res;
 }
 
 void ContactLocationHistogram::save(ArrayMap& out, const std::string& prefix) const {
   out[prefix + "config"] = {bins_.alpha(), double(bins_.cap_bins()), double(bins_.flat_bins()),
-                            double(block_samples_)};
+                            double(blocks_.block_samples)};
   out[prefix + "arc_edges"] = bins_.arc_edges();
   out[prefix + "angle_edges"] = bins_.angle_edges();
-  out[prefix + "state"] = {double(last_sample_), double(current_block_)};
-  out[prefix + "current"] = current_;
-  out[prefix + "rows"] = rows_;
-  out[prefix + "row_blocks"] = row_blocks_;
+  out[prefix + "state"] = {double(last_sample_), double(blocks_.current_block)};
+  out[prefix + "current"] = blocks_.current;
+  out[prefix + "rows"] = blocks_.rows;
+  out[prefix + "row_blocks"] = blocks_.row_blocks;
 }
 
 void ContactLocationHistogram::load(const ArrayMap& in, const std::string& prefix) {
@@ -393,7 +370,7 @@ void ContactLocationHistogram::load(const ArrayMap& in, const std::string& prefi
     return it->second;
   };
   const std::vector<double> config = {bins_.alpha(), double(bins_.cap_bins()),
-                                      double(bins_.flat_bins()), double(block_samples_)};
+                                      double(bins_.flat_bins()), double(blocks_.block_samples)};
   if (get("config") != config)
     throw Error("contact location: saved state '" + prefix +
                 "' has another binning (alpha, cap_bins, flat_bins, block_samples) than this run");
@@ -404,10 +381,10 @@ void ContactLocationHistogram::load(const ArrayMap& in, const std::string& prefi
   if (state.size() != 2 || current.size() != width() || rows.size() != blocks.size() * width())
     throw Error("contact location: saved state '" + prefix + "' has inconsistent sizes");
   last_sample_ = (long long)state[0];
-  current_block_ = (long long)state[1];
-  current_ = current;
-  rows_ = rows;
-  row_blocks_ = blocks;
+  blocks_.current_block = (long long)state[1];
+  blocks_.current = current;
+  blocks_.rows = rows;
+  blocks_.row_blocks = blocks;
   sample_ = SampleSums{};
 }
 

@@ -48,11 +48,10 @@ NematicOrder nematic_order(const Configuration& c) {
   return {std::abs(z), director(z)};
 }
 
-OrientationHistogram::OrientationHistogram(int bins, std::size_t block_samples)
-    : nb_(bins), block_samples_(block_samples) {
+OrientationHistogram::OrientationHistogram(int bins, std::size_t block_samples) : nb_(bins) {
   if (bins < 1) throw Error("orientation: need at least one bin, got " + std::to_string(bins));
   if (block_samples == 0) throw Error("orientation: block_samples must be >= 1");
-  current_.assign(width(), 0.0);
+  blocks_ = BlockRows(width(), block_samples);
 }
 
 std::vector<double> OrientationHistogram::edges() const {
@@ -65,25 +64,18 @@ void OrientationHistogram::begin_sample(long long sample) {
   if (sample <= last_sample_)
     throw Error("orientation: sample numbers must increase, got " + std::to_string(sample) +
                 " after " + std::to_string(last_sample_));
-  const long long block = sample / (long long)block_samples_;
-  if (current_block_ >= 0 && block != current_block_) {
-    rows_.insert(rows_.end(), current_.begin(), current_.end());
-    row_blocks_.push_back(double(current_block_));
-    std::fill(current_.begin(), current_.end(), 0.0);
-  }
-  current_block_ = block;
+  blocks_.begin_sample(sample);
   last_sample_ = sample;
-  current_[width() - 1] += 1;
 }
 
 void OrientationHistogram::add_unit(double c2, double s2, double theta) {
-  if (current_block_ < 0) throw Error("orientation: an angle added before begin_sample");
+  if (blocks_.current_block < 0) throw Error("orientation: an angle added before begin_sample");
   const double t = fold_half(theta);
   const int k = std::clamp(int(std::floor((t + 0.5 * kPi) / kPi * nb_)), 0, nb_ - 1);
-  current_[std::size_t(k)] += 1;
-  current_[std::size_t(nb_)] += c2;
-  current_[std::size_t(nb_) + 1] += s2;
-  current_[std::size_t(nb_) + 2] += 1;
+  blocks_.current[std::size_t(k)] += 1;
+  blocks_.current[std::size_t(nb_)] += c2;
+  blocks_.current[std::size_t(nb_) + 1] += s2;
+  blocks_.current[std::size_t(nb_) + 2] += 1;
 }
 
 void OrientationHistogram::add(double ux, double uy) {
@@ -118,26 +110,13 @@ std::vector<double> OrientationHistogram::evaluate(const std::vector<double>& s,
 }
 
 OrientationResult OrientationHistogram::result() const {
-  const std::size_t w = width(), nrows = row_blocks_.size(), nb = std::size_t(nb_);
-  std::vector<double> sums(current_);
-  for (std::size_t r = 0; r < nrows; ++r)
-    for (std::size_t c = 0; c < w; ++c) sums[c] += rows_[r * w + c];
+  const std::size_t nb = std::size_t(nb_);
+  const std::vector<double> sums = blocks_.sums();
   const std::vector<double> value = evaluate(sums, {});
-
-  std::vector<const double*> complete;
-  for (std::size_t r = 0; r < nrows; ++r)
-    if (rows_[r * w + w - 1] == double(block_samples_)) complete.push_back(&rows_[r * w]);
-  if (current_[w - 1] == double(block_samples_)) complete.push_back(current_.data());
-  std::vector<double> error(value.size(), kNaN);
-  if (complete.size() >= 2) {
-    std::vector<std::vector<double>> cols(w, std::vector<double>(complete.size()));
-    for (std::size_t r = 0; r < complete.size(); ++r)
-      for (std::size_t c = 0; c < w; ++c) cols[c][r] = complete[r][c];
-    const std::vector<SeriesView> series(cols.begin(), cols.end());
-    error = jackknife_multi(series, NumBlocks{complete.size()}, [&](const std::vector<double>& m) {
-              return evaluate(m, value);
-            }).error;
-  }
+  std::size_t complete = 0;  // rows with block_samples samples: the errors use those only
+  const std::vector<double> error =
+      blocks_.errors([&](const std::vector<double>& means) { return evaluate(means, value); },
+                     value.size(), complete);
   OrientationResult res;
   res.P.assign(value.begin(), value.begin() + long(nb));
   res.P_error.assign(error.begin(), error.begin() + long(nb));
@@ -146,17 +125,17 @@ OrientationResult OrientationHistogram::result() const {
   res.theta2 = value[nb + 1];
   res.theta2_error = error[nb + 1];
   res.count = sums[nb + 2];
-  res.blocks = complete.size();
+  res.blocks = complete;
   return res;
 }
 
 void OrientationHistogram::save(ArrayMap& out, const std::string& prefix) const {
-  out[prefix + "config"] = {double(nb_), double(block_samples_)};
+  out[prefix + "config"] = {double(nb_), double(blocks_.block_samples)};
   out[prefix + "edges"] = edges();
-  out[prefix + "state"] = {double(last_sample_), double(current_block_)};
-  out[prefix + "current"] = current_;
-  out[prefix + "rows"] = rows_;
-  out[prefix + "row_blocks"] = row_blocks_;
+  out[prefix + "state"] = {double(last_sample_), double(blocks_.current_block)};
+  out[prefix + "current"] = blocks_.current;
+  out[prefix + "rows"] = blocks_.rows;
+  out[prefix + "row_blocks"] = blocks_.row_blocks;
 }
 
 void OrientationHistogram::load(const ArrayMap& in, const std::string& prefix) {
@@ -165,7 +144,7 @@ void OrientationHistogram::load(const ArrayMap& in, const std::string& prefix) {
     if (it == in.end()) throw Error("orientation: saved state lacks '" + prefix + name + "'");
     return it->second;
   };
-  if (get("config") != std::vector<double>{double(nb_), double(block_samples_)})
+  if (get("config") != std::vector<double>{double(nb_), double(blocks_.block_samples)})
     throw Error("orientation: saved state '" + prefix +
                 "' has another binning (bins, block_samples) than this run");
   const std::vector<double>& state = get("state");
@@ -175,10 +154,10 @@ void OrientationHistogram::load(const ArrayMap& in, const std::string& prefix) {
   if (state.size() != 2 || current.size() != width() || rows.size() != blocks.size() * width())
     throw Error("orientation: saved state '" + prefix + "' has inconsistent sizes");
   last_sample_ = (long long)state[0];
-  current_block_ = (long long)state[1];
-  current_ = current;
-  rows_ = rows;
-  row_blocks_ = blocks;
+  blocks_.current_block = (long long)state[1];
+  blocks_.current = current;
+  blocks_.rows = rows;
+  blocks_.row_blocks = blocks;
 }
 
 }  // namespace sphero

@@ -41,6 +41,7 @@
 #include <vector>
 
 #include "sphero/core/array_map.hpp"
+#include "sphero/measure/block_rows.hpp"
 
 namespace sphero {
 
@@ -182,7 +183,7 @@ class ContactLocationHistogram {
                    ContactLocationHistogram* also);
 
   const LocationBins& bins() const { return bins_; }
-  std::size_t block_samples() const { return block_samples_; }
+  std::size_t block_samples() const { return blocks_.block_samples; }
   long long last_sample() const { return last_sample_; }  // -1 before the first
   LocationResult result() const;
 
@@ -201,9 +202,9 @@ class ContactLocationHistogram {
   // Row layout: w[nb], F[nb], W, F_total, Re Z_2, Im Z_2, Re Z_4, Im Z_4, Re Z_6, Im Z_6, points,
   // samples.
   std::size_t width() const { return 2 * nb_ + 10; }
-  double* row() { return &current_[0]; }
+  double* row() { return &blocks_.current[0]; }
   void check_open() const {
-    if (current_block_ < 0) not_open();
+    if (blocks_.current_block < 0) not_open();
   }
   [[noreturn]] static void not_open();
   void add_orders(double* r, const Orders& z, double w);  // adds w exp(i m vartheta)
@@ -216,12 +217,8 @@ class ContactLocationHistogram {
 
   LocationBins bins_;
   std::size_t nb_;
-  std::size_t block_samples_;
   long long last_sample_ = -1;
-  long long current_block_ = -1;
-  std::vector<double> current_;     // the open row
-  std::vector<double> rows_;        // closed rows, row-major
-  std::vector<double> row_blocks_;  // block number of each closed row
+  BlockRows blocks_;  // per-block sums (errors)
   SampleSums sample_;
   std::vector<double> shares_;  // scratch of add_stretch
 };

@@ -15,6 +15,7 @@
 
 #include "sphero/core/array_map.hpp"
 #include "sphero/geometry/configuration.hpp"
+#include "sphero/measure/block_rows.hpp"
 
 namespace sphero {
 
@@ -48,7 +49,7 @@ class OrientationHistogram {
   int bins() const { return nb_; }
   // Bin edges on [-pi/2, pi/2) (bins() + 1 values).
   std::vector<double> edges() const;
-  std::size_t block_samples() const { return block_samples_; }
+  std::size_t block_samples() const { return blocks_.block_samples; }
   OrientationResult result() const;
 
   void save(ArrayMap& out, const std::string& prefix) const;
@@ -61,10 +62,8 @@ class OrientationHistogram {
   std::vector<double> evaluate(const std::vector<double>& s, const std::vector<double>& ref) const;
 
   int nb_;
-  std::size_t block_samples_;
   long long last_sample_ = -1;
-  long long current_block_ = -1;
-  std::vector<double> current_, rows_, row_blocks_;
+  BlockRows blocks_;  // per-block sums (errors)
 };
 
 }  // namespace sphero

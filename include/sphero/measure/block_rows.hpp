@@ -1,0 +1,36 @@
+#pragma once
+// Histogram sums kept per block of consecutive samples ("rows"), for per-bin errors: the open row
+// collects the current block, closed rows are stored row-major with their block numbers, and the
+// last column of every row counts its samples. Shared by the contact-location and orientation
+// histograms.
+#include <cstddef>
+#include <functional>
+#include <vector>
+
+namespace sphero {
+
+struct BlockRows {
+  std::size_t width = 0;           // columns per row, the last one the sample count
+  std::size_t block_samples = 1;   // samples per complete row
+  long long current_block = -1;    // block of the open row (-1 before the first sample)
+  std::vector<double> current;     // the open row
+  std::vector<double> rows;        // closed rows, row-major
+  std::vector<double> row_blocks;  // block number of each closed row
+
+  BlockRows() = default;
+  BlockRows(std::size_t w, std::size_t samples_per_block)
+      : width(w), block_samples(samples_per_block), current(w, 0.0) {}
+
+  // Opens sample number `sample`: closes the open row when the sample starts a new block, then
+  // counts the sample in the open row.
+  void begin_sample(long long sample);
+  // Column sums over all rows, the open one included.
+  std::vector<double> sums() const;
+  // Jackknife errors of evaluate(means of a row) over the complete rows (block_samples samples
+  // each); NaN where fewer than two rows are complete. `complete` receives their number.
+  std::vector<double> errors(
+      const std::function<std::vector<double>(const std::vector<double>&)>& evaluate,
+      std::size_t outputs, std::size_t& complete) const;
+};
+
+}  // namespace sphero

@@ -1,0 +1,47 @@
+#include "sphero/measure/block_rows.hpp"
+
+#include <algorithm>
+#include <limits>
+
+#include "sphero/stats/jackknife.hpp"
+
+namespace sphero {
+
+void BlockRows::begin_sample(long long sample) {
+  const long long block = sample / (long long)block_samples;
+  if (current_block >= 0 && block != current_block) {
+    rows.insert(rows.end(), current.begin(), current.end());
+    row_blocks.push_back(double(current_block));
+    std::fill(current.begin(), current.end(), 0.0);
+  }
+  current_block = block;
+  current[width - 1] += 1;
+}
+
+std::vector<double> BlockRows::sums() const {
+  std::vector<double> s(current);
+  const std::size_t nrows = row_blocks.size();
+  for (std::size_t r = 0; r < nrows; ++r)
+    for (std::size_t c = 0; c < width; ++c) s[c] += rows[r * width + c];
+  return s;
+}
+
+std::vector<double> BlockRows::errors(
+    const std::function<std::vector<double>(const std::vector<double>&)>& evaluate,
+    std::size_t outputs, std::size_t& complete_count) const {
+  const std::size_t w = width, nrows = row_blocks.size();
+  std::vector<const double*> complete;
+  for (std::size_t r = 0; r < nrows; ++r)
+    if (rows[r * w + w - 1] == double(block_samples)) complete.push_back(&rows[r * w]);
+  if (current[w - 1] == double(block_samples)) complete.push_back(current.data());
+  complete_count = complete.size();
+  if (complete.size() < 2)
+    return std::vector<double>(outputs, std::numeric_limits<double>::quiet_NaN());
+  std::vector<std::vector<double>> cols(w, std::vector<double>(complete.size()));
+  for (std::size_t r = 0; r < complete.size(); ++r)
+    for (std::size_t c = 0; c < w; ++c) cols[c][r] = complete[r][c];
+  const std::vector<SeriesView> series(cols.begin(), cols.end());
+  return jackknife_multi(series, NumBlocks{complete.size()}, evaluate).error;
+}
+
+}  // namespace sphero
