@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 
+#include "sphero/core/error.hpp"
 #include "sphero/stats/jackknife.hpp"
 
 namespace sphero {
@@ -42,6 +43,30 @@ std::vector<double> BlockRows::errors(
     for (std::size_t c = 0; c < w; ++c) cols[c][r] = complete[r][c];
   const std::vector<SeriesView> series(cols.begin(), cols.end());
   return jackknife_multi(series, NumBlocks{complete.size()}, evaluate).error;
+}
+
+void BlockRows::save(ArrayMap& out, const std::string& prefix) const {
+  out[prefix + "current"] = current;
+  out[prefix + "rows"] = rows;
+  out[prefix + "row_blocks"] = row_blocks;
+}
+
+void BlockRows::load(const ArrayMap& in, const std::string& prefix, const std::string& what,
+                     long long open_block) {
+  const auto get = [&](const std::string& name) -> const std::vector<double>& {
+    const auto it = in.find(prefix + name);
+    if (it == in.end()) throw Error(what + ": saved state lacks '" + prefix + name + "'");
+    return it->second;
+  };
+  const std::vector<double>& c = get("current");
+  const std::vector<double>& r = get("rows");
+  const std::vector<double>& b = get("row_blocks");
+  if (c.size() != width || r.size() != b.size() * width)
+    throw Error(what + ": saved state '" + prefix + "' has inconsistent sizes");
+  current_block = open_block;
+  current = c;
+  rows = r;
+  row_blocks = b;
 }
 
 }  // namespace sphero

@@ -358,9 +358,7 @@ void ContactLocationHistogram::save(ArrayMap& out, const std::string& prefix) co
   out[prefix + "arc_edges"] = bins_.arc_edges();
   out[prefix + "angle_edges"] = bins_.angle_edges();
   out[prefix + "state"] = {double(last_sample_), double(blocks_.current_block)};
-  out[prefix + "current"] = blocks_.current;
-  out[prefix + "rows"] = blocks_.rows;
-  out[prefix + "row_blocks"] = blocks_.row_blocks;
+  blocks_.save(out, prefix);
 }
 
 void ContactLocationHistogram::load(const ArrayMap& in, const std::string& prefix) {
@@ -375,16 +373,10 @@ void ContactLocationHistogram::load(const ArrayMap& in, const std::string& prefi
     throw Error("contact location: saved state '" + prefix +
                 "' has another binning (alpha, cap_bins, flat_bins, block_samples) than this run");
   const std::vector<double>& state = get("state");
-  const std::vector<double>& current = get("current");
-  const std::vector<double>& rows = get("rows");
-  const std::vector<double>& blocks = get("row_blocks");
-  if (state.size() != 2 || current.size() != width() || rows.size() != blocks.size() * width())
+  if (state.size() != 2)
     throw Error("contact location: saved state '" + prefix + "' has inconsistent sizes");
+  blocks_.load(in, prefix, "contact location", (long long)state[1]);
   last_sample_ = (long long)state[0];
-  blocks_.current_block = (long long)state[1];
-  blocks_.current = current;
-  blocks_.rows = rows;
-  blocks_.row_blocks = blocks;
   sample_ = SampleSums{};
 }
 

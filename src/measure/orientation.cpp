@@ -133,9 +133,7 @@ void OrientationHistogram::save(ArrayMap& out, const std::string& prefix) const 
   out[prefix + "config"] = {double(nb_), double(blocks_.block_samples)};
   out[prefix + "edges"] = edges();
   out[prefix + "state"] = {double(last_sample_), double(blocks_.current_block)};
-  out[prefix + "current"] = blocks_.current;
-  out[prefix + "rows"] = blocks_.rows;
-  out[prefix + "row_blocks"] = blocks_.row_blocks;
+  blocks_.save(out, prefix);
 }
 
 void OrientationHistogram::load(const ArrayMap& in, const std::string& prefix) {
@@ -148,16 +146,10 @@ void OrientationHistogram::load(const ArrayMap& in, const std::string& prefix) {
     throw Error("orientation: saved state '" + prefix +
                 "' has another binning (bins, block_samples) than this run");
   const std::vector<double>& state = get("state");
-  const std::vector<double>& current = get("current");
-  const std::vector<double>& rows = get("rows");
-  const std::vector<double>& blocks = get("row_blocks");
-  if (state.size() != 2 || current.size() != width() || rows.size() != blocks.size() * width())
+  if (state.size() != 2)
     throw Error("orientation: saved state '" + prefix + "' has inconsistent sizes");
+  blocks_.load(in, prefix, "orientation", (long long)state[1]);
   last_sample_ = (long long)state[0];
-  blocks_.current_block = (long long)state[1];
-  blocks_.current = current;
-  blocks_.rows = rows;
-  blocks_.row_blocks = blocks;
 }
 
 }  // namespace sphero

@@ -5,7 +5,10 @@
 // histograms.
 #include <cstddef>
 #include <functional>
+#include <string>
 #include <vector>
+
+#include "sphero/core/array_map.hpp"
 
 namespace sphero {
 
@@ -31,6 +34,12 @@ struct BlockRows {
   std::vector<double> errors(
       const std::function<std::vector<double>(const std::vector<double>&)>& evaluate,
       std::size_t outputs, std::size_t& complete) const;
+
+  // The rows under <prefix>current, <prefix>rows, <prefix>row_blocks (the open row's block number
+  // travels in the owner's "state"); load checks the sizes, `what` names the owner in errors.
+  void save(ArrayMap& out, const std::string& prefix) const;
+  void load(const ArrayMap& in, const std::string& prefix, const std::string& what,
+            long long open_block);
 };
 
 }  // namespace sphero
