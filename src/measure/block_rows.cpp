@@ -54,9 +54,7 @@ void BlockRows::save(ArrayMap& out, const std::string& prefix) const {
 void BlockRows::load(const ArrayMap& in, const std::string& prefix, const std::string& what,
                      long long open_block) {
   const auto get = [&](const std::string& name) -> const std::vector<double>& {
-    const auto it = in.find(prefix + name);
-    if (it == in.end()) throw Error(what + ": saved state lacks '" + prefix + name + "'");
-    return it->second;
+    return required(in, prefix + name, what);
   };
   const std::vector<double>& c = get("current");
   const std::vector<double>& r = get("rows");

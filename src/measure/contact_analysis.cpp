@@ -147,8 +147,8 @@ void analyze_contacts(const Configuration& c, const std::vector<std::int32_t>& f
     const bool ss = law.type == ContactType::SideToSide;
     r.at_i = contact_end(law.s, -c.R[i] * law.nx, -c.R[i] * law.ny, c.ux[i], c.uy[i], c.R[i],
                          c.A[i], ss, law.on_flat_i, law.on_i);
-    r.at_j = contact_end(law.t, c.R[j] * law.nx, c.R[j] * law.ny, c.ux[j], c.uy[j], c.R[j],
-                         c.A[j], ss, law.on_flat_j, law.on_j);
+    r.at_j = contact_end(law.t, c.R[j] * law.nx, c.R[j] * law.ny, c.ux[j], c.uy[j], c.R[j], c.A[j],
+                         ss, law.on_flat_j, law.on_j);
     ++s.by_type[std::size_t(law.type)];
     if (ss && law.d - law.r > 2 * std::min(c.A[i], c.A[j])) ++s.wide_side_to_side;
   }

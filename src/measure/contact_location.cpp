@@ -363,9 +363,7 @@ void ContactLocationHistogram::save(ArrayMap& out, const std::string& prefix) co
 
 void ContactLocationHistogram::load(const ArrayMap& in, const std::string& prefix) {
   const auto get = [&](const std::string& name) -> const std::vector<double>& {
-    const auto it = in.find(prefix + name);
-    if (it == in.end()) throw Error("contact location: saved state lacks '" + prefix + name + "'");
-    return it->second;
+    return required(in, prefix + name, "contact location");
   };
   const std::vector<double> config = {bins_.alpha(), double(bins_.cap_bins()),
                                       double(bins_.flat_bins()), double(blocks_.block_samples)};

@@ -157,10 +157,7 @@ void ContactMeasurement::save(ArrayMap& out) const {
 
 void ContactMeasurement::load(const ArrayMap& in) {
   const auto get = [&](const std::string& name) -> const std::vector<double>& {
-    const auto it = in.find(kPrefix + name);
-    if (it == in.end())
-      throw Error("contact measurement: saved state lacks '" + kPrefix + name + "'");
-    return it->second;
+    return required(in, kPrefix + name, "contact measurement");
   };
   ArrayMap mine;
   save(mine);

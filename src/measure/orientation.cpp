@@ -138,9 +138,7 @@ void OrientationHistogram::save(ArrayMap& out, const std::string& prefix) const 
 
 void OrientationHistogram::load(const ArrayMap& in, const std::string& prefix) {
   const auto get = [&](const std::string& name) -> const std::vector<double>& {
-    const auto it = in.find(prefix + name);
-    if (it == in.end()) throw Error("orientation: saved state lacks '" + prefix + name + "'");
-    return it->second;
+    return required(in, prefix + name, "orientation");
   };
   if (get("config") != std::vector<double>{double(nb_), double(blocks_.block_samples)})
     throw Error("orientation: saved state '" + prefix +

@@ -9,4 +9,8 @@ namespace sphero {
 
 using ArrayMap = std::map<std::string, std::vector<double>>;
 
+// The array saved under `key`; a missing one is refused naming the owner (`what`) and the key.
+const std::vector<double>& required(const ArrayMap& m, const std::string& key,
+                                    const std::string& what);
+
 }  // namespace sphero
