@@ -4,6 +4,7 @@
 #include <hdf5.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -249,6 +250,25 @@ ArrayMap read_result_attributes(const std::string& path, const std::string& grou
     ck(H5Aread(a, H5T_NATIVE_DOUBLE, &v), "read an attribute");
     out[n] = {v};
   }
+  return out;
+}
+
+std::vector<std::string> read_result_strings(const std::string& path, const std::string& dataset) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const H5Checker ck{path};
+  Handle f(ck(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "open"), H5Fclose);
+  Handle d(ck(H5Dopen2(f, dataset.c_str(), H5P_DEFAULT), ("open dataset " + dataset).c_str()),
+           H5Dclose);
+  Handle sp(ck(H5Dget_space(d), "get a dataspace"), H5Sclose);
+  Handle t(ck(H5Tcopy(H5T_C_S1), "copy a string type"), H5Tclose);
+  ck(H5Tset_size(t, H5T_VARIABLE), "size a string type");
+  std::vector<char*> v(std::size_t(std::max<hssize_t>(0, H5Sget_simple_extent_npoints(sp))),
+                       nullptr);
+  std::vector<std::string> out;
+  if (v.empty()) return out;
+  ck(H5Dread(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), ("read dataset " + dataset).c_str());
+  for (char* c : v) out.emplace_back(c ? c : "");
+  H5Dvlen_reclaim(t, sp, H5P_DEFAULT, v.data());
   return out;
 }
 

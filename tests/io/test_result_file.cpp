@@ -102,27 +102,9 @@ struct Result {
   }
 };
 
-// The names of /averages (variable-length strings, which read_result_group leaves out).
+// The names of /averages (strings, which read_result_group leaves out).
 std::vector<std::string> average_names(const std::string& path) {
-  std::vector<std::string> out;
-  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (f < 0) return out;
-  const hid_t d = H5Dopen2(f, "averages/name", H5P_DEFAULT);
-  if (d >= 0) {
-    const hid_t sp = H5Dget_space(d);
-    const hid_t t = H5Tcopy(H5T_C_S1);
-    H5Tset_size(t, H5T_VARIABLE);
-    std::vector<char*> v(std::size_t(H5Sget_simple_extent_npoints(sp)), nullptr);
-    if (!v.empty() && H5Dread(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) >= 0) {
-      for (char* s : v) out.emplace_back(s ? s : "");
-      H5Dvlen_reclaim(t, sp, H5P_DEFAULT, v.data());
-    }
-    H5Tclose(t);
-    H5Sclose(sp);
-    H5Dclose(d);
-  }
-  H5Fclose(f);
-  return out;
+  return read_result_strings(path, "averages/name");
 }
 
 bool link_exists(const std::string& path, const std::string& link) {

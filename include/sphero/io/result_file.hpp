@@ -11,6 +11,7 @@
 // Written to <path>.tmp, flushed, fsynced and renamed into place: a crash leaves either the old
 // file or the new one, never a torn one.
 #include <string>
+#include <vector>
 
 #include "sphero/core/array_map.hpp"
 #include "sphero/core/provenance.hpp"
@@ -39,6 +40,8 @@ void write_task_result(const std::string& path, const TaskParams& params, const 
 // attributes of a group.
 ArrayMap read_result_group(const std::string& path, const std::string& group);
 ArrayMap read_result_attributes(const std::string& path, const std::string& group);
+// A dataset of strings (e.g. "averages/name").
+std::vector<std::string> read_result_strings(const std::string& path, const std::string& dataset);
 std::string read_result_string_attribute(const std::string& path, const std::string& group,
                                          const std::string& name);
 
