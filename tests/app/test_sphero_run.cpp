@@ -39,6 +39,7 @@
 #include "sphero/measure/sampler.hpp"
 #include "sphero/run/task_params.hpp"
 #include "sphero/run/task_run.hpp"
+#include "test_files.hpp"
 
 namespace sphero {
 namespace {
@@ -48,16 +49,8 @@ using Args = std::vector<std::string>;
 
 // ---- files ----------------------------------------------------------------------------------
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-void spit(const std::string& path, const std::string& data) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(data.data(), std::streamsize(data.size()));
-}
+using test::slurp;
+using test::spit;
 bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
@@ -136,13 +129,7 @@ Outcome finish(Proc& p, double timeout_s = 120) {
 
 // ---- comparisons ----------------------------------------------------------------------------
 
-void expect_bits(const std::vector<double>& a, const std::vector<double>& b,
-                 const std::string& what) {
-  ASSERT_EQ(a.size(), b.size()) << what;
-  if (!a.empty()) {
-    EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(double))) << what;
-  }
-}
+using test::expect_bits;
 
 void expect_same_map(const ArrayMap& a, const ArrayMap& b, const std::string& what,
                      const std::string& skip = "") {
@@ -222,21 +209,15 @@ Args operator+(Args a, const Args& b) {
   return a;
 }
 
-class SpheroRun : public ::testing::Test {
+class SpheroRun : public test::TempDirTest {
  protected:
   void SetUp() override {
     // Open MPI refuses to run as root without these; the singleton needs no daemon.
     ::setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
     ::setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
     ::setenv("OMPI_MCA_ess_singleton_isolated", "1", 1);
-    std::string tmpl = "/tmp/sphero_run_test_XXXXXX";
-    ASSERT_NE(::mkdtemp(&tmpl[0]), nullptr);
-    dir_ = tmpl;
+    TempDirTest::SetUp();
   }
-  void TearDown() override {
-    if (!dir_.empty()) fs::remove_all(dir_);
-  }
-  std::string file(const std::string& name) const { return dir_ + "/" + name; }
 
   // Runs the program with the output <name>.h5 (log <name>.log).
   Proc start_task(const Args& args, const std::string& name, const std::string& log_tag = "") {
@@ -306,8 +287,6 @@ class SpheroRun : public ::testing::Test {
               double(p.total_steps()));
     return cks;
   }
-
-  std::string dir_;
 };
 
 // The checkpoint a program wrote holds the state of the same task run in this process.

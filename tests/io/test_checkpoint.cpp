@@ -18,6 +18,7 @@
 #include "sphero/core/error.hpp"
 #include "sphero/io/atomic_file.hpp"
 #include "sphero/io/checkpoint.hpp"
+#include "test_files.hpp"
 
 namespace sphero {
 namespace {
@@ -38,49 +39,16 @@ TaskParams small_task() {
 
 // ---- files ----
 
-class TempDir : public ::testing::Test {
- protected:
-  void SetUp() override {
-    std::string tmpl = (fs::temp_directory_path() / "sphero_ck_XXXXXX").string();
-    ASSERT_NE(::mkdtemp(&tmpl[0]), nullptr);
-    dir_ = tmpl;
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string file(const std::string& name) const { return (fs::path(dir_) / name).string(); }
-  std::string dir_;
-};
+using TempDir = test::TempDirTest;
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-void spit(const std::string& path, const std::string& data) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(data.data(), std::streamsize(data.size()));
-}
+using test::slurp;
+using test::spit;
 
-// Message of the sphero::Error that f throws ("" if none).
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::error_of;
 
 // ---- bit-for-bit comparison ----
 
-void expect_bits(const std::vector<double>& a, const std::vector<double>& b,
-                 const std::string& what) {
-  ASSERT_EQ(a.size(), b.size()) << what;
-  if (!a.empty()) {
-    EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(double))) << what;
-  }
-}
+using test::expect_bits;
 void expect_bits(double a, double b, const std::string& what) {
   EXPECT_EQ(0, std::memcmp(&a, &b, sizeof a)) << what << ": " << a << " vs " << b;
 }

@@ -15,38 +15,23 @@
 #include "sphero/dynamics/equations_of_motion.hpp"
 #include "sphero/forces/contact.hpp"
 #include "sphero/io/config_text.hpp"
+#include "test_files.hpp"
 
 namespace sphero {
 namespace {
 
 namespace fs = std::filesystem;
 
-class ConfigText : public ::testing::Test {
+class ConfigText : public test::TempDirTest {
  protected:
-  void SetUp() override {
-    std::string tmpl = (fs::temp_directory_path() / "sphero_cfg_XXXXXX").string();
-    ASSERT_NE(::mkdtemp(&tmpl[0]), nullptr);
-    dir_ = tmpl;
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string file(const std::string& name) const { return (fs::path(dir_) / name).string(); }
   std::string with_content(const std::string& text, const std::string& name = "c.txt") {
     const std::string path = file(name);
     std::ofstream(path, std::ios::binary) << text;
     return path;
   }
-  std::string dir_;
 };
 
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::error_of;
 
 bool same_bits(double a, double b) {
   return std::memcmp(&a, &b, sizeof a) == 0;

@@ -15,48 +15,25 @@
 
 #include "sphero/core/error.hpp"
 #include "sphero/io/result_file.hpp"
+#include "test_files.hpp"
 
 namespace sphero {
 namespace {
 
 namespace fs = std::filesystem;
 
-class ResultFile : public ::testing::Test {
+class ResultFile : public test::TempDirTest {
  protected:
-  void SetUp() override {
-    std::string tmpl = "/tmp/sphero_result_test_XXXXXX";
-    ASSERT_NE(::mkdtemp(&tmpl[0]), nullptr);
-    dir_ = tmpl;
-  }
-  void TearDown() override {
-    if (!dir_.empty()) fs::remove_all(dir_);
-  }
-  std::string file(const std::string& name) const { return dir_ + "/" + name; }
   std::vector<std::string> files() const {
     std::vector<std::string> out;
     for (const auto& e : fs::directory_iterator(dir_)) out.push_back(e.path().filename().string());
     return out;
   }
-  std::string dir_;
 };
 
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::error_of;
 
-void expect_bits(const std::vector<double>& a, const std::vector<double>& b,
-                 const std::string& what) {
-  ASSERT_EQ(a.size(), b.size()) << what;
-  if (!a.empty()) {
-    EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(double))) << what;
-  }
-}
+using test::expect_bits;
 
 // A small hand-made result.
 struct Result {

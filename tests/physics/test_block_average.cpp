@@ -10,23 +10,13 @@
 #include <stdexcept>
 #include <vector>
 
+#include "ar1.hpp"
 #include "sphero/stats/block_average.hpp"
 
 namespace sphero {
 namespace {
 
-// Stationary unit-variance AR(1): x_0 ~ N(0,1), x_t = rho x_{t-1} + sqrt(1-rho^2) eps_t.
-std::vector<double> ar1(std::size_t n, double rho, std::mt19937_64& rng) {
-  std::normal_distribution<double> gauss(0.0, 1.0);
-  const double c = std::sqrt(1.0 - rho * rho);
-  std::vector<double> x(n);
-  double v = gauss(rng);
-  for (std::size_t t = 0; t < n; ++t) {
-    x[t] = v;
-    v = rho * v + c * gauss(rng);
-  }
-  return x;
-}
+using test::ar1;
 
 // Exact var(xbar) for the series above.
 double ar1_mean_variance(std::size_t n, double rho) {
