@@ -218,7 +218,10 @@ int run(const TaskParams& params, const ProgramOptions& o) {
   }
 
   const double wall = std::chrono::duration<double>(clock::now() - t_start).count();
+  // The finished state is saved first: if the result cannot be written (full disk), running the
+  // same command again writes it from this checkpoint without stepping.
   const RunState st = run->state();
+  write_checkpoint(o.checkpoint, params, st, prov);
   RunInfo info;
   info.steps = run->integrator().steps();
   info.strain = run->integrator().strain();
@@ -231,7 +234,6 @@ int run(const TaskParams& params, const ProgramOptions& o) {
   run->sampler().results(measurements);
   write_task_result(o.output, params, prov, info, run->sampler().series(), summary, measurements);
   write_configuration(o.final_config, run->integrator().configuration());
-  write_checkpoint(o.checkpoint, params, st, prov);
   const auto& p = summary.at("p");
   const auto& s = summary.at("sigma");
   std::printf(

@@ -367,6 +367,22 @@ TEST_F(SpheroRun, TwoStraightRunsAreIdentical) {
   expect_same_results(file("a.h5"), file("b.h5"));
 }
 
+// The finished state is checkpointed before the result is written: a result lost after the run
+// (deleted here; a full disk in practice) is written again from the checkpoint without stepping.
+TEST_F(SpheroRun, ALostResultIsRewrittenFromTheFinishedCheckpoint) {
+  const Args args = task_args(small_params());
+  const std::vector<Outcome> o = run_all({{args, "a", ""}, {args, "b", ""}});
+  ASSERT_EQ(o[0].code, kExitOk) << o[0].out;
+  ASSERT_EQ(o[1].code, kExitOk) << o[1].out;
+  fs::remove(file("b.h5"));
+  fs::remove(file("b.h5.final.txt"));
+  const Outcome again = run_task(args, "b", "_again");
+  ASSERT_EQ(again.code, kExitOk) << again.out;
+  EXPECT_TRUE(contains(again.out, "continuing from")) << again.out;
+  EXPECT_FALSE(contains(again.out, "start-up relaxation")) << again.out;
+  expect_same_results(file("a.h5"), file("b.h5"));
+}
+
 // ---- 3. SIGTERM -------------------------------------------------------------------------------
 
 TEST_F(SpheroRun, SigtermWritesACheckpointAndTheContinuationIsExact) {
