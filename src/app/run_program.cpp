@@ -158,7 +158,14 @@ int run(const TaskParams& params, const ProgramOptions& o) {
     if (!o.input_config.empty()) {
       const Configuration c = read_configuration(o.input_config);
       check_configuration_matches(c, params, o.input_config);
-      run.emplace(params, c);
+      try {
+        run.emplace(params, c);
+      } catch (const RunError&) {
+        throw;
+      } catch (const Error& e) {
+        // e.g. crossed spines in the file: say which file.
+        throw Error("configuration '" + o.input_config + "': " + e.what());
+      }
     } else {
       run.emplace(params);
     }

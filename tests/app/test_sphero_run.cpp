@@ -657,6 +657,21 @@ TEST_F(SpheroRun, InputConfigIsUsedAndCheckedAgainstTheOptions) {
 
 // ---- 9. -force_dump -----------------------------------------------------------------------------
 
+// A file whose spines cross is refused before any step, naming the file and the particles.
+TEST_F(SpheroRun, InputConfigWithCrossedSpinesIsRefusedNamingTheFile) {
+  spit(file("x.txt"), "L 20 gamma 0 N 2\n0 0 0 0.5 0.5\n0.1 0.2 1.5707963 0.5 0.5\n");
+  const double phi = 2 * 0.25 * (kPi + 4) / 400;
+  char phis[64];
+  std::snprintf(phis, sizeof phis, "%.17g", phi);
+  const Outcome o = run_task(
+      {"-N", "2", "-alpha", "1", "-size_ratio", "1", "-phi", phis, "-input_config", file("x.txt")},
+      "x");
+  EXPECT_EQ(o.code, kExitBadInput) << o.out;
+  EXPECT_TRUE(contains(o.out, "configuration '" + file("x.txt") + "'")) << o.out;
+  EXPECT_TRUE(contains(o.out, "crossed spines (particles 0 and 1)")) << o.out;
+  EXPECT_FALSE(fs::exists(file("x.h5"))) << o.out;
+}
+
 TEST_F(SpheroRun, ForceDumpOfTwoParticlesFollowsTheContactLaw) {
   // L = 10 >= 2 (2 (A + R) + skin) = 4.6. i lies along x at (9.9, 0); j stands upright at
   // (0.1, 1.3), and its image at (10.1, 1.3) across the x boundary touches i's flat side with its
