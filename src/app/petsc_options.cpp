@@ -1,6 +1,7 @@
 #include "sphero/app/petsc_options.hpp"
 
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <sstream>
 
@@ -53,8 +54,12 @@ void require_numbers(std::initializer_list<const char*> reals,
       const long long x = std::strtoll(v.c_str(), &end, 10);
       ok = !v.empty() && *end == '\0' && errno != ERANGE && x > -2147483648LL && x < 2147483647LL;
     } else {
-      std::strtod(v.c_str(), &end);
-      ok = !v.empty() && *end == '\0' && errno != ERANGE;
+      const double x = std::strtod(v.c_str(), &end);
+      ok = !v.empty() && *end == '\0';
+      // ERANGE also flags underflow (1e-320 is a valid, subnormal double: the option's range
+      // check speaks for it); only overflow is not a value.
+      if (ok && errno == ERANGE && std::abs(x) > 1)
+        throw Error(std::string("option ") + name + " '" + v + "' is too large for a double");
     }
     if (!ok)
       throw Error(std::string("option ") + name + " '" + v + "' is not " +

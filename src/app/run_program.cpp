@@ -2,24 +2,19 @@
 
 #include <mpi.h>
 #include <petscsys.h>
-#include <sys/stat.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <optional>
 #include <string>
 
 #include "sphero/app/petsc_options.hpp"
 #include "sphero/app/signals.hpp"
 #include "sphero/app/task_options.hpp"
 #include "sphero/core/error.hpp"
-#include "sphero/core/provenance.hpp"
-#include "sphero/io/checkpoint.hpp"
+#include "sphero/app/task_session.hpp"
 #include "sphero/io/config_text.hpp"
-#include "sphero/io/result_file.hpp"
-#include "sphero/run/summary.hpp"
+#include "sphero/run/force_snapshot.hpp"
 #include "sphero/run/task_run.hpp"
 
 namespace sphero {
@@ -41,6 +36,7 @@ struct ProgramOptions {
   PetscInt series_every = 1;
   PetscBool restart = PETSC_TRUE;
   PetscInt stop_after_steps = -1;  // stop (checkpoint, exit 75) after this many steps of this call
+  PetscBool accept_other_build = PETSC_FALSE;
 };
 
 PetscErrorCode declare(ProgramOptions* o) {
@@ -75,6 +71,10 @@ PetscErrorCode declare(ProgramOptions* o) {
                             "Write a checkpoint and stop (exit 75) after this many steps of this "
                             "invocation, as on SIGTERM (-1: run to the end)",
                             "", o->stop_after_steps, &o->stop_after_steps, nullptr));
+  PetscCall(PetscOptionsBool("-accept_other_build",
+                             "Continue a checkpoint written by another build (other code version, "
+                             "compiler, flags or instruction set); the result records it",
+                             "", o->accept_other_build, &o->accept_other_build, nullptr));
   PetscOptionsEnd();
   o->output = out;
   o->checkpoint = chk[0] ? chk : o->output + ".chk";
@@ -104,11 +104,6 @@ ProgramOptions read_program_options() {
   return o;
 }
 
-bool file_exists(const std::string& p) {
-  struct stat st {};
-  return ::stat(p.c_str(), &st) == 0;
-}
-
 std::string format_duration(double s) {
   if (!std::isfinite(s) || s < 0) return "?";
   char b[64];
@@ -117,141 +112,126 @@ std::string format_duration(double s) {
   return b;
 }
 
-int run(const TaskParams& params, const ProgramOptions& o) {
-  using clock = std::chrono::steady_clock;
-  const Provenance prov = provenance();
-
-  if (!o.force_dump.empty()) {
-    Configuration c;
-    if (!o.input_config.empty()) {
-      c = read_configuration(o.input_config);
-    } else {
-      TaskRun start(params);
-      c = start.integrator().configuration();
-    }
-    write_force_dump(o.force_dump, c, params.gdot, params.skin);
-    std::printf("sphero-run: wrote forces, torques and stress to %s\n", o.force_dump.c_str());
-    return kExitOk;
+// What sphero-run shows of a task's life.
+class Console : public SessionEvents {
+ public:
+  explicit Console(const TaskParams& p) : p_(p) {}
+  void warning(const std::string& text) override {
+    std::fprintf(stderr, "sphero-run: warning: %s\n", text.c_str());
   }
-
-  std::optional<TaskRun> run;
-  if (o.restart && (file_exists(o.checkpoint) || file_exists(o.checkpoint + ".prev"))) {
-    std::string warning;
-    std::optional<Checkpoint> ck = find_checkpoint(o.checkpoint, &warning);
-    if (!warning.empty()) std::fprintf(stderr, "sphero-run: warning: %s\n", warning.c_str());
-    if (ck) {
-      const std::string diff = ck->params.model_difference(params);
-      if (!diff.empty())
-        throw Error("checkpoint '" + o.checkpoint +
-                    "': refusing to continue with other model "
-                    "options: " +
-                    diff + " (remove the checkpoint to start anew)");
-      if (params.total_steps() < ck->state.dyn.step)
-        throw Error("checkpoint '" + o.checkpoint + "': -strain " + to_text(params.strain) +
-                    " is below the strain already done (" + to_text(ck->state.dyn.strain) + ")");
-      run.emplace(params, ck->state);
-      std::printf("sphero-run: continuing from %s at step %lld, strain %.6g\n",
-                  o.checkpoint.c_str(), ck->state.dyn.step, ck->state.dyn.strain);
-    }
+  void resumed(const std::string& checkpoint, long long step, double strain) override {
+    std::printf("sphero-run: continuing from %s at step %lld, strain %.6g\n", checkpoint.c_str(),
+                step, strain);
+    std::fflush(stdout);
   }
-  if (!run) {
-    if (!o.input_config.empty()) {
-      const Configuration c = read_configuration(o.input_config);
-      check_configuration_matches(c, params, o.input_config);
-      try {
-        run.emplace(params, c);
-      } catch (const RunError&) {
-        throw;
-      } catch (const Error& e) {
-        // e.g. crossed spines in the file: say which file.
-        throw Error("configuration '" + o.input_config + "': " + e.what());
-      }
-    } else {
-      run.emplace(params);
-    }
-    const RelaxReport& r = run->relax_report();
+  void started(const TaskRun& run) override {
+    const RelaxReport& r = run.relax_report();
     std::printf(
         "sphero-run: N = %lld, alpha = %g, phi = %g, gdot = %g, seed = %llu; L = %.6g; "
         "start-up relaxation %lld steps (min r/d %.3g)\n",
-        params.N, params.alpha, params.phi, params.gdot, (unsigned long long)params.seed,
-        run->integrator().configuration().box.L, r.steps, r.min_r_over_d);
+        p_.N, p_.alpha, p_.phi, p_.gdot, (unsigned long long)p_.seed,
+        run.integrator().configuration().box.L, r.steps, r.min_r_over_d);
+    std::fflush(stdout);
   }
-  std::fflush(stdout);
+  void progress(const TaskRun& run, long long steps_run, double seconds) override {
+    const long long done = run.integrator().steps(), total = p_.total_steps();
+    const double rate = double(steps_run) / seconds;
+    std::printf(
+        "sphero-run: strain %.4g of %.4g (%.1f%%), step %lld, %.0f steps/s, %.3g "
+        "ns/particle-step, left %s\n",
+        run.integrator().strain(), p_.strain, 100.0 * double(done) / double(total), done, rate,
+        1e9 / (rate * double(p_.N)), format_duration(double(total - done) / rate).c_str());
+    std::fflush(stdout);
+  }
 
-  const auto t_start = clock::now();
-  auto t_ckpt = t_start, t_prog = t_start;
-  const long long steps0 = run->integrator().steps();
-  const long long total = params.total_steps();
-  const long long chunk = 200;
+ private:
+  const TaskParams& p_;
+};
+
+int exit_code(SessionStatus s) {
+  switch (s) {
+    case SessionStatus::Finished:
+      return kExitOk;
+    case SessionStatus::Interrupted:
+      return kExitInterrupted;
+    case SessionStatus::Failed:
+      return kExitRunError;
+    case SessionStatus::Refused:
+      return kExitBadInput;
+    case SessionStatus::IoFailure:
+      return kExitIoError;
+  }
+  return kExitBadInput;
+}
+
+int force_dump(const TaskParams& params, const ProgramOptions& o) {
+  Configuration c;
+  if (!o.input_config.empty()) {
+    c = read_configuration(o.input_config);
+  } else {
+    TaskRun start(params);
+    c = start.integrator().configuration();
+  }
+  ForceSnapshot snap;
   try {
-    const long long stop_at = o.stop_after_steps >= 0 ? steps0 + o.stop_after_steps : -1;
-    while (!run->finished()) {
-      long long n = chunk;
-      if (stop_at >= 0) n = std::min(n, stop_at - run->integrator().steps());
-      run->advance(n);
-      const auto now = clock::now();
-      const bool at_stop = stop_at >= 0 && run->integrator().steps() >= stop_at;
-      if ((stop_requested() || at_stop) && !run->finished()) {
-        write_checkpoint(o.checkpoint, params, run->state(), prov);
-        if (at_stop)
-          std::printf("sphero-run: -stop_after_steps reached: ");
-        else
-          std::printf("sphero-run: signal %d: ", stop_signal());
-        std::printf("checkpoint written to %s at step %lld; run again to continue\n",
-                    o.checkpoint.c_str(), run->integrator().steps());
-        return kExitInterrupted;
-      }
-      if (std::chrono::duration<double>(now - t_ckpt).count() >= o.checkpoint_every) {
-        write_checkpoint(o.checkpoint, params, run->state(), prov);
-        t_ckpt = now;
-      }
-      if (std::chrono::duration<double>(now - t_prog).count() >= o.progress_every) {
-        const double el = std::chrono::duration<double>(now - t_start).count();
-        const long long done = run->integrator().steps();
-        const double rate = double(done - steps0) / el;
-        std::printf(
-            "sphero-run: strain %.4g of %.4g (%.1f%%), step %lld, %.0f steps/s, %.3g "
-            "ns/particle-step, left %s\n",
-            run->integrator().strain(), params.strain, 100.0 * double(done) / double(total), done,
-            rate, 1e9 / (rate * double(params.N)),
-            format_duration(double(total - done) / rate).c_str());
-        std::fflush(stdout);
-        t_prog = now;
-      }
-    }
-  } catch (const RunError& e) {
-    std::fprintf(stderr, "sphero-run: run stopped: %s\n", e.what());
-    return kExitRunError;
+    snap = force_snapshot(c, params.gdot, params.skin);
+  } catch (const Error& e) {
+    throw Error("force dump '" + o.force_dump + "': " + e.what());
   }
-
-  const double wall = std::chrono::duration<double>(clock::now() - t_start).count();
-  // The finished state is saved first: if the result cannot be written (full disk), running the
-  // same command again writes it from this checkpoint without stepping.
-  const RunState st = run->state();
-  write_checkpoint(o.checkpoint, params, st, prov);
-  RunInfo info;
-  info.steps = run->integrator().steps();
-  info.strain = run->integrator().strain();
-  info.list_builds = run->integrator().list_builds();
-  info.relax = run->relax_report();
-  info.wall_seconds = wall;
-  info.series_every = o.series_every;
-  const Summary summary = summarize(run->sampler().series(), params.gdot);
-  ArrayMap measurements;
-  run->sampler().results(measurements);
-  write_task_result(o.output, params, prov, info, run->sampler().series(), summary, measurements);
-  write_configuration(o.final_config, run->integrator().configuration());
-  const auto& p = summary.at("p");
-  const auto& s = summary.at("sigma");
-  std::printf(
-      "sphero-run: done: %lld steps, strain %.6g, %lld samples, %lld list builds, "
-      "%.1f s; p = %.6g +- %.2g, sigma = %.6g +- %.2g%s\n",
-      info.steps, info.strain, (long long)run->sampler().series().rows(), info.list_builds, wall,
-      p.value, p.error, s.value, s.error,
-      (p.converged && s.converged) ? "" : " (errors not converged: run longer)");
-  std::printf("sphero-run: result %s, final configuration %s\n", o.output.c_str(),
-              o.final_config.c_str());
+  write_force_dump(o.force_dump, c, snap.forces, snap.stress, params.gdot, params.skin);
+  std::printf("sphero-run: wrote forces, torques and stress to %s\n", o.force_dump.c_str());
   return kExitOk;
+}
+
+int run(const TaskParams& params, const ProgramOptions& o) {
+  if (!o.force_dump.empty()) return force_dump(params, o);
+
+  TaskFiles files{o.output, o.checkpoint, o.final_config, o.input_config};
+  SessionOptions so;
+  so.checkpoint_every = o.checkpoint_every;
+  so.progress_every = o.progress_every;
+  so.series_every = o.series_every;
+  so.stop_after_steps = o.stop_after_steps;
+  so.restart = o.restart == PETSC_TRUE;
+  so.accept_other_build = o.accept_other_build == PETSC_TRUE;
+  Console console(params);
+  const StopCheck stop = [] {
+    return stop_requested() ? "signal " + std::to_string(stop_signal()) : std::string();
+  };
+  const SessionResult r = TaskSession(params, files, so).run(stop, &console);
+  switch (r.status) {
+    case SessionStatus::Finished: {
+      const TaskOutput& out = *r.output;
+      std::printf("sphero-run: done: %lld steps, strain %.6g, %lld samples, %lld list builds, %.1f s",
+                  out.info.steps, out.info.strain, (long long)out.series.rows(),
+                  out.info.list_builds, r.wall_seconds);
+      bool converged = true;
+      for (const char* q : {"p", "sigma"}) {
+        const auto it = out.summary.find(q);
+        if (it == out.summary.end()) continue;
+        std::printf("; %s = %.6g +- %.2g", q, it->second.value, it->second.error);
+        converged = converged && it->second.converged;
+      }
+      std::printf("%s\n", converged ? "" : " (errors not converged: run longer)");
+      std::printf("sphero-run: result %s, final configuration %s\n", o.output.c_str(),
+                  o.final_config.c_str());
+      break;
+    }
+    case SessionStatus::Interrupted:
+      std::printf("sphero-run: %s; run again to continue\n", r.message.c_str());
+      break;
+    case SessionStatus::IoFailure:
+      std::fprintf(stderr,
+                   "sphero-run: cannot write: %s (the last checkpoint stays; free space or fix "
+                   "the path and run again to continue)\n",
+                   r.message.c_str());
+      break;
+    case SessionStatus::Failed:
+    case SessionStatus::Refused:
+      std::fprintf(stderr, "sphero-run: %s\n", r.message.c_str());
+      break;
+  }
+  return exit_code(r.status);
 }
 
 }  // namespace
@@ -266,9 +246,13 @@ int run_program(int argc, char** argv) {
       const ProgramOptions o = read_program_options();
       if (help_requested()) return kExitOk;
       refuse_unused_options();
-      if (size != 1) throw Error("sphero-run runs one task on one rank; use the sweep driver");
-      install_stop_signal_handlers();
+      if (size != 1)
+        throw Error(
+            "sphero-run runs one task on one rank; for many tasks on many ranks use sphero-sweep");
       return run(params, o);
+    } catch (const IoError& e) {
+      std::fprintf(stderr, "sphero-run: %s\n", e.what());
+      return kExitIoError;
     } catch (const Error& e) {
       std::fprintf(stderr, "sphero-run: %s\n", e.what());
       return kExitBadInput;

@@ -1,5 +1,7 @@
 #include "sphero/app/signals.hpp"
 
+#include <signal.h>
+
 #include <csignal>
 #include <initializer_list>
 
@@ -16,7 +18,17 @@ void install_stop_signal_handlers() {
   sa.sa_handler = on_stop_signal;
   sigemptyset(&sa.sa_mask);
   sa.sa_flags = SA_RESTART;
-  for (const int s : {SIGTERM, SIGUSR1, SIGINT}) sigaction(s, &sa, nullptr);
+  sigset_t ours;
+  sigemptyset(&ours);
+  for (const int s : {SIGTERM, SIGUSR1, SIGINT}) {
+    sigaction(s, &sa, nullptr);
+    sigaddset(&ours, s);
+  }
+  struct sigaction ignore {};
+  ignore.sa_handler = SIG_IGN;
+  sigemptyset(&ignore.sa_mask);
+  sigaction(SIGXFSZ, &ignore, nullptr);
+  sigprocmask(SIG_UNBLOCK, &ours, nullptr);
 }
 
 bool stop_requested() {

@@ -112,6 +112,7 @@ RelaxReport startup_relaxation(Configuration& c, const RelaxParams& p) {
     throw Error(m.str());
   }
   while (rep.steps < p.max_steps) {
+    if (p.stop && rep.steps % 64 == 0 && p.stop()) throw Interrupted("start-up relaxation");
     rep.min_r_over_d = f.contacts > 0 ? f.min_r_over_d : 1.0;
     if (rep.min_r_over_d >= p.target_r_over_d) {
       rep.reached = true;

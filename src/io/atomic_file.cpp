@@ -34,7 +34,7 @@ void install(const std::string& path, const std::string& what, bool keep_previou
       if (::unlink(prev.c_str()) != 0 && errno != ENOENT) {
         const int e = errno;
         remove_quietly(tmp);
-        throw Error(message(what, path, "cannot remove the old", prev, e));
+        throw IoError(message(what, path, "cannot remove the old", prev, e));
       }
       if (::link(path.c_str(), prev.c_str()) != 0) {
         // No hard links on this file system (some network and FUSE mounts): rename instead;
@@ -42,21 +42,21 @@ void install(const std::string& path, const std::string& what, bool keep_previou
         if (::rename(path.c_str(), prev.c_str()) != 0) {
           const int e = errno;
           remove_quietly(tmp);
-          throw Error(message(what, path, "cannot keep the previous file as", prev, e));
+          throw IoError(message(what, path, "cannot keep the previous file as", prev, e));
         }
         moved_to_prev = true;
       }
     } else if (errno != ENOENT) {
       const int e = errno;
       remove_quietly(tmp);
-      throw Error(message(what, path, "cannot inspect", path, e));
+      throw IoError(message(what, path, "cannot inspect", path, e));
     }
   }
   if (::rename(tmp.c_str(), path.c_str()) != 0) {
     const int e = errno;
     if (moved_to_prev) ::rename(prev.c_str(), path.c_str());  // best effort: put it back
     remove_quietly(tmp);
-    throw Error(message(what, path, "cannot rename into place", tmp, e));
+    throw IoError(message(what, path, "cannot rename into place", tmp, e));
   }
   fsync_directory(directory_of(path), what);
 }
@@ -74,12 +74,12 @@ void fsync_directory(const std::string& dir, const std::string& what) {
   const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (fd < 0) {
     const int e = errno;
-    throw Error(what + ": cannot open directory '" + dir + "' to fsync it: " + std::strerror(e));
+    throw IoError(what + ": cannot open directory '" + dir + "' to fsync it: " + std::strerror(e));
   }
   if (::fsync(fd) != 0 && errno != EINVAL && errno != ENOTSUP) {
     const int e = errno;
     ::close(fd);
-    throw Error(what + ": cannot fsync directory '" + dir + "': " + std::strerror(e));
+    throw IoError(what + ": cannot fsync directory '" + dir + "': " + std::strerror(e));
   }
   ::close(fd);
 }
@@ -104,7 +104,7 @@ void AtomicFile::fail(const std::string& step, int err) {
   f_ = nullptr;
   remove_quietly(tmp_);
   committed_ = true;  // nothing left for the destructor
-  throw Error(message(what_, path_, step, tmp_, err));
+  throw IoError(message(what_, path_, step, tmp_, err));
 }
 
 void AtomicFile::write(const void* data, std::size_t n) {
@@ -123,7 +123,7 @@ void AtomicFile::commit() {
   if (std::fclose(f) != 0) {
     const int e = errno;
     remove_quietly(tmp_);
-    throw Error(message(what_, path_, "cannot close", tmp_, e));
+    throw IoError(message(what_, path_, "cannot close", tmp_, e));
   }
   install(path_, what_, keep_previous_);
 }
@@ -140,18 +140,18 @@ void commit_temp_file(const std::string& path, const std::string& what, bool kee
   const int fd = ::open(tmp.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) {
     const int e = errno;
-    throw Error(message(what, path, "cannot open", tmp, e));
+    throw IoError(message(what, path, "cannot open", tmp, e));
   }
   if (::fsync(fd) != 0) {
     const int e = errno;
     ::close(fd);
     remove_quietly(tmp);
-    throw Error(message(what, path, "cannot fsync", tmp, e));
+    throw IoError(message(what, path, "cannot fsync", tmp, e));
   }
   if (::close(fd) != 0) {
     const int e = errno;
     remove_quietly(tmp);
-    throw Error(message(what, path, "cannot close", tmp, e));
+    throw IoError(message(what, path, "cannot close", tmp, e));
   }
   install(path, what, keep_previous);
 }

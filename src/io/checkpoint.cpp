@@ -283,7 +283,7 @@ std::uint64_t fnv1a64(const void* data, std::size_t n, std::uint64_t h) {
 }
 
 void write_checkpoint(const std::string& path, const TaskParams& params, const RunState& s,
-                      const Provenance& prov) {
+                      const Provenance& prov, const std::string& earlier_builds) {
   check_lengths(path, s);
   Encoder e;
   e.raw(kMagic, 8);
@@ -328,6 +328,7 @@ void write_checkpoint(const std::string& path, const TaskParams& params, const R
   e.str("prov/build_type", prov.build_type);
   e.str("prov/build_flags", prov.build_flags);
   e.str("prov/isa", prov.isa);
+  if (!earlier_builds.empty()) e.str("prov/earlier_builds", earlier_builds);
 
   const std::uint64_t payload = e.buf.size() - kHeaderSize;
   std::memcpy(&e.buf[16], &payload, 8);
@@ -447,6 +448,7 @@ Checkpoint read_checkpoint(const std::string& path) {
   p.build_type = en.str("prov/build_type");
   p.build_flags = en.str("prov/build_flags");
   p.isa = en.str("prov/isa");
+  if (en.all.count("prov/earlier_builds")) ck.earlier_builds = en.str("prov/earlier_builds");
   en.check_all_used();
   return ck;
 }

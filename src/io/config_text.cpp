@@ -11,8 +11,6 @@
 #include <vector>
 
 #include "sphero/core/error.hpp"
-#include "sphero/dynamics/equations_of_motion.hpp"
-#include "sphero/geometry/neighbor_list.hpp"
 #include "sphero/io/atomic_file.hpp"
 
 namespace sphero {
@@ -95,20 +93,6 @@ void check_finite(const std::string& path, const char* what, std::size_t i, doub
   m << what << " '" << path << "': cannot write: particle " << i << " has a non-finite value (" << v
     << ")";
   throw Error(m.str());
-}
-
-// Shortest decimal that reads back as v: "1.4", not "1.3999999999999999", in messages.
-std::string num(double v) {
-  char b[32];
-  for (int digits = 15; digits <= 17; ++digits) {
-    std::snprintf(b, sizeof b, "%.*g", digits, v);
-    if (std::strtod(b, nullptr) == v) break;
-  }
-  return b;
-}
-
-bool close_rel(double a, double b, double rel) {
-  return std::abs(a - b) <= rel * std::abs(b);
 }
 
 }  // namespace
@@ -227,68 +211,6 @@ void write_configuration(const std::string& path, const Configuration& c) {
   for (std::size_t i = 0; i < c.size(); ++i)
     out.print("%.17g %.17g %.17g %.17g %.17g\n", c.x[i], c.y[i], c.theta[i], c.R[i], c.A[i]);
   out.commit();
-}
-
-void check_configuration_matches(const Configuration& c, const TaskParams& p,
-                                 const std::string& path) {
-  const std::string at = "configuration '" + path + "': ";
-  std::ostringstream m;
-  if ((long long)c.size() != p.N) {
-    m << at << "has " << c.size() << " particles, but -N is " << p.N;
-    throw Error(m.str());
-  }
-  constexpr double rel = 1e-9;
-  const double r_small = 0.5, r_big = 0.5 * p.size_ratio;
-  std::size_t small = 0;
-  for (std::size_t i = 0; i < c.size(); ++i) {
-    const bool is_small = close_rel(c.R[i], r_small, rel);
-    if (!is_small && !close_rel(c.R[i], r_big, rel)) {
-      m << at << "particle " << i << " has R = " << num(c.R[i]) << ", neither 0.5 (small) nor "
-        << num(r_big) << " (big: 0.5 * -size_ratio " << num(p.size_ratio) << ")";
-      throw Error(m.str());
-    }
-    small += is_small ? 1 : 0;
-    if (!close_rel(c.A[i], p.alpha * c.R[i], rel)) {
-      m << at << "particle " << i << " has A/R = " << num(c.A[i] / c.R[i]) << ", but -alpha is "
-        << num(p.alpha);
-      throw Error(m.str());
-    }
-  }
-  // With -size_ratio 1 every particle is "small"; otherwise half must be each.
-  if (r_big != r_small && small != c.size() / 2) {
-    m << at << "has " << small << " small (R = 0.5) and " << c.size() - small
-      << " big (R = " << num(r_big) << ") particles; -N " << p.N << " with -size_ratio "
-      << num(p.size_ratio) << " needs " << p.N / 2 << " of each";
-    throw Error(m.str());
-  }
-  const double phi = c.packing_fraction();
-  if (!close_rel(phi, p.phi, rel)) {
-    m << at << "packing fraction " << num(phi) << " (L = " << num(c.box.L) << ") differs from -phi "
-      << num(p.phi) << " by more than " << num(rel) << " relative";
-    throw Error(m.str());
-  }
-}
-
-void write_force_dump(const std::string& path, const Configuration& c, double gdot, double skin) {
-  const std::string at = "force dump '" + path + "': ";
-  NeighborList nl(skin);
-  try {
-    nl.build(c, 0.0);
-  } catch (const Error& e) {
-    throw Error(at + e.what());
-  }
-  ForceResult f;
-  compute_forces(c, nl, KernelKind::Reference, Extras::Yes, f);
-  if (f.crossed()) {
-    std::ostringstream m;
-    m << at << "the spines of particles " << f.crossed_i << " and " << f.crossed_j
-      << " cross; forces are undefined";
-    throw Error(m.str());
-  }
-  const Mobility mob = Mobility::of(c);
-  Rates r;
-  compute_rates(c, f, mob, gdot, r);
-  write_force_dump(path, c, f, sample_stress(c, f, r, mob, gdot), gdot, skin);
 }
 
 void write_force_dump(const std::string& path, const Configuration& c, const ForceResult& f,

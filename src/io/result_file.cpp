@@ -1,26 +1,27 @@
 #include "sphero/io/result_file.hpp"
 
-#include <fcntl.h>
 #include <hdf5.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <vector>
 
 #include "sphero/core/error.hpp"
+#include "sphero/io/atomic_file.hpp"
 
 namespace sphero {
 namespace {
 
-// Turns HDF5's negative return codes into an Error that names the file and the operation.
+// Turns HDF5's negative return codes into an Error that names the file and the operation; a
+// failure while writing is an IoError (full disk, quota: the work that produced it is not lost).
 struct H5Checker {
   std::string file;
+  bool writing = false;
   hid_t operator()(hid_t id, const char* what) const {
-    if (id < 0) throw Error("result file '" + file + "': HDF5 failed to " + what);
-    return id;
+    if (id >= 0) return id;
+    const std::string m = "result file '" + file + "': HDF5 failed to " + what;
+    if (writing) throw IoError(m);
+    throw Error(m);
   }
 };
 
@@ -33,6 +34,12 @@ class Handle {
   Handle(const Handle&) = delete;
   Handle& operator=(const Handle&) = delete;
   operator hid_t() const { return id_; }
+  // Hands the id over (for a close whose status must be checked).
+  hid_t release() {
+    const hid_t id = id_;
+    id_ = -1;
+    return id;
+  }
 
  private:
   hid_t id_;
@@ -91,34 +98,22 @@ hid_t make_group(const H5Checker& ck, hid_t loc, const char* name) {
             (std::string("create group ") + name).c_str());
 }
 
-void fsync_path(const std::string& path, const std::string& shown) {
-  const int fd = ::open(path.c_str(), O_RDONLY);
-  if (fd < 0 || ::fsync(fd) != 0) {
-    const std::string why = std::strerror(errno);
-    if (fd >= 0) ::close(fd);
-    throw Error("result file '" + shown + "': cannot sync to disk: " + why);
-  }
-  ::close(fd);
-}
-
-// Removes the temporary file of a write that failed before it was renamed into place.
-struct RemoveUnlessCommitted {
-  const std::string& path;
-  bool committed = false;
-  ~RemoveUnlessCommitted() {
-    if (!committed) std::remove(path.c_str());
-  }
-};
-
 }  // namespace
 
 void write_task_result(const std::string& path, const TaskParams& params, const Provenance& prov,
                        const RunInfo& info, const SampleSeries& series, const Summary& summary,
                        const ArrayMap& measurements) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const std::string tmp = path + ".tmp";
-  const H5Checker ck{path};
-  RemoveUnlessCommitted cleanup{tmp};
+  const std::string tmp = temp_path(path);
+  const H5Checker ck{path, /*writing=*/true};
+  // Removes the temporary file of a write that failed before it was committed.
+  struct Cleanup {
+    const std::string& tmp;
+    bool done = false;
+    ~Cleanup() {
+      if (!done) std::remove(tmp.c_str());
+    }
+  } cleanup{tmp};
   {
     Handle f(ck(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
                 ("create (as " + tmp + ")").c_str()),
@@ -150,6 +145,7 @@ void write_task_result(const std::string& path, const TaskParams& params, const 
       attr_double(ck, g, "wall_seconds", info.wall_seconds);
       attr_double(ck, g, "series_every", double(info.series_every));
       attr_string(ck, g, "status", info.status);
+      if (!info.earlier_builds.empty()) attr_string(ck, g, "earlier_builds", info.earlier_builds);
     }
     {
       Handle g(make_group(ck, f, "series"), H5Gclose);
@@ -189,13 +185,11 @@ void write_task_result(const std::string& path, const TaskParams& params, const 
       for (const auto& [k, v] : measurements)
         if (k.rfind("series/", 0) != 0) dataset_doubles(ck, g, k, v);
     }
-    ck(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush");
+    // The close writes the last metadata: its status is the status of the whole file.
+    ck(H5Fclose(f.release()), "close (write the file to the end)");
   }
-  fsync_path(tmp, path);
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw Error("result file '" + path + "': cannot rename " + tmp +
-                " into place: " + std::strerror(errno));
-  cleanup.committed = true;
+  commit_temp_file(path, "result file", /*keep_previous=*/false);
+  cleanup.done = true;
 }
 
 namespace {

@@ -15,8 +15,14 @@ namespace {
               " is out of range: allowed " + range);
 }
 
+constexpr double kMaxSteps = 0x1p50;  // 1.1e15 steps: far beyond any run, far below overflow
+
+// Steps for a strain; saturates above kMaxSteps (llround of a larger quotient would overflow,
+// which is undefined and in practice gave 0 steps): validate() refuses such tasks.
 long long steps_for(double strain, double gdot, double dt) {
-  return (long long)std::llround(strain / (gdot * dt));
+  const double q = strain / (gdot * dt);
+  if (!(q <= kMaxSteps)) return (long long)kMaxSteps + 1;
+  return (long long)std::llround(q);
 }
 
 }  // namespace
@@ -46,7 +52,28 @@ void TaskParams::validate() const {
   if (!(theta_bins >= 1 && theta_bins <= 100000)) refuse("theta_bins", theta_bins, "1 .. 100000");
   if (!(block_samples >= 1)) refuse("block_samples", double(block_samples), ">= 1");
   if (seed > (1ULL << 53)) refuse("seed", double(seed), "0 <= seed <= 2^53");
-  if (total_steps() > (1LL << 50)) refuse("strain", strain, "strain / (gdot dt) below 2^50 steps");
+  if (!(strain / (gdot * dt) <= kMaxSteps)) {
+    std::ostringstream m;
+    m << "option -strain " << to_text(strain) << " with -gdot " << to_text(gdot) << " and -dt "
+      << to_text(dt) << " is out of range: strain / (gdot dt) = " << strain / (gdot * dt)
+      << " steps, allowed at most 2^50 (" << kMaxSteps << ")";
+    throw Error(m.str());
+  }
+  // Error bars need at least two samples (blocking, jackknife); refused here, not after the run.
+  if (sample_count() < 2) {
+    std::ostringstream m;
+    m << "option -sample_every " << to_text(sample_every) << " is out of range: with -strain "
+      << to_text(strain) << " and -transient " << to_text(transient) << " it gives "
+      << sample_count() << " sample" << (sample_count() == 1 ? "" : "s")
+      << "; allowed: a value that gives at least 2 (samples are taken at the steps from "
+         "transient / (gdot dt) on, every sample_every / (gdot dt) steps, before the last step)";
+    throw Error(m.str());
+  }
+}
+
+long long TaskParams::sample_count() const {
+  const long long first = transient_steps(), total = total_steps();
+  return total > first ? (total - first - 1) / sample_interval() + 1 : 0;
 }
 
 void TaskParams::validate_box() const {

@@ -1,6 +1,7 @@
 #include "sphero/run/task_run.hpp"
 
 #include <algorithm>
+#include <utility>
 
 namespace sphero {
 
@@ -35,7 +36,7 @@ RelaxParams relax_params(const TaskParams& p) {
 }
 }  // namespace
 
-TaskRun::TaskRun(const TaskParams& p) : p_(p) {
+TaskRun::TaskRun(const TaskParams& p, std::function<bool()> stop) : p_(p) {
   p_.validate();
   p_.validate_box();
   PlacementParams pp;
@@ -44,16 +45,18 @@ TaskRun::TaskRun(const TaskParams& p) : p_(p) {
   pp.phi = p.phi;
   pp.size_ratio = p.size_ratio;
   pp.seed = p.seed;
-  start(random_placement(pp));
+  start(random_placement(pp), std::move(stop));
 }
 
-TaskRun::TaskRun(const TaskParams& p, const Configuration& c) : p_(p) {
+TaskRun::TaskRun(const TaskParams& p, const Configuration& c, std::function<bool()> stop) : p_(p) {
   p_.validate();
-  start(c);
+  start(c, std::move(stop));
 }
 
-void TaskRun::start(Configuration c) {
-  relax_ = startup_relaxation(c, relax_params(p_));
+void TaskRun::start(Configuration c, std::function<bool()> stop) {
+  RelaxParams rp = relax_params(p_);
+  rp.stop = std::move(stop);
+  relax_ = startup_relaxation(c, rp);
   integ_ = std::make_unique<HeunIntegrator>(integrator_params(p_), c);
   sampler_ = std::make_unique<Sampler>(integ_->mobility(), p_.gdot, p_.alpha, contact_options(p_));
 }

@@ -1,5 +1,5 @@
 // Text configurations: exact round trip, wrapping on load, refusal of every kind of bad line with
-// its line number, the check against the task's options; the force dump against the contact law.
+// its line number; the force dump against the contact law.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -15,6 +15,7 @@
 #include "sphero/dynamics/equations_of_motion.hpp"
 #include "sphero/forces/contact.hpp"
 #include "sphero/io/config_text.hpp"
+#include "sphero/run/force_snapshot.hpp"
 #include "test_files.hpp"
 
 namespace sphero {
@@ -178,50 +179,6 @@ TEST_F(ConfigText, WriterRefusesWhatTheReaderWouldRefuse) {
             std::string::npos);
 }
 
-TaskParams task(long long N, double alpha, double phi, double ratio) {
-  TaskParams p;
-  p.N = N;
-  p.alpha = alpha;
-  p.phi = phi;
-  p.size_ratio = ratio;
-  return p;
-}
-
-TEST_F(ConfigText, MismatchWithTheOptionsIsRefusedNamingTheOption) {
-  const Configuration c = random_configuration(64, 1, 0.8, 0.1);
-  const std::string path = file("c.txt");
-  write_configuration(path, c);
-  const Configuration r = read_configuration(path);
-  EXPECT_NO_THROW(check_configuration_matches(r, task(64, 1, 0.8, 1.4), path));
-  auto refusal = [&](const Configuration& cc, const TaskParams& p) {
-    return error_of([&] { check_configuration_matches(cc, p, path); });
-  };
-  std::string msg = refusal(r, task(32, 1, 0.8, 1.4));
-  EXPECT_NE(msg.find("configuration '" + path + "'"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("has 64 particles, but -N is 32"), std::string::npos) << msg;
-  msg = refusal(r, task(64, 0.5, 0.8, 1.4));
-  EXPECT_NE(msg.find("-alpha is 0.5"), std::string::npos) << msg;
-  msg = refusal(r, task(64, 1, 0.8, 1.2));
-  EXPECT_NE(msg.find("-size_ratio 1.2"), std::string::npos) << msg;
-  msg = refusal(r, task(64, 1, 0.81, 1.4));
-  EXPECT_NE(msg.find("differs from -phi 0.81"), std::string::npos) << msg;
-  // phi to 1e-9 relative.
-  EXPECT_NO_THROW(check_configuration_matches(r, task(64, 1, 0.8 * (1 + 1e-10), 1.4), path));
-  EXPECT_NE(refusal(r, task(64, 1, 0.8 * (1 + 1e-8), 1.4)).find("-phi"), std::string::npos);
-  // Right radii, wrong mixture.
-  Configuration mix = r;
-  mix.R[63] = 0.5;
-  mix.A[63] = 0.5;
-  msg = refusal(mix, task(64, 1, mix.packing_fraction(), 1.4));
-  EXPECT_NE(msg.find("has 33 small (R = 0.5) and 31 big"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("-size_ratio 1.4"), std::string::npos) << msg;
-  // A disk model needs A = 0 exactly.
-  Configuration disks = random_configuration(64, 0, 0.8, 0);
-  EXPECT_NO_THROW(check_configuration_matches(disks, task(64, 0, 0.8, 1.4), path));
-  disks.A[5] = 1e-20;
-  EXPECT_NE(refusal(disks, task(64, 0, 0.8, 1.4)).find("particle 5 has A/R"), std::string::npos);
-}
-
 // ---- force dump ----
 
 struct Dump {
@@ -284,7 +241,8 @@ TEST_F(ConfigText, ForceDumpOfTwoParticlesFollowsTheContactLaw) {
                                    two_particles(0.2, 5, 4.8, 0.1, 3.1, -4.2, 1.2)};
   for (const Configuration& c : configs) {
     const std::string path = file("forces.txt");
-    write_force_dump(path, c, gdot, 0.3);
+    const ForceSnapshot snap = force_snapshot(c, gdot, 0.3);
+    write_force_dump(path, c, snap.forces, snap.stress, gdot, 0.3);
     const Dump d = read_dump(path);
 
     double dx = c.x[0] - c.x[1], dy = c.y[0] - c.y[1];
@@ -340,18 +298,15 @@ TEST_F(ConfigText, ForceDumpOfTwoParticlesFollowsTheContactLaw) {
   }
 }
 
-TEST_F(ConfigText, ForceDumpRefusesCrossedSpinesAndTooSmallBoxes) {
-  const std::string path = file("forces.txt");
+TEST_F(ConfigText, ForceSnapshotRefusesCrossedSpinesAndTooSmallBoxes) {
   // Two spines crossing in an X.
   const Configuration crossed = two_particles(0, 5, 0, 0.5, 5, 0, -0.5);
-  std::string msg = error_of([&] { write_force_dump(path, crossed, 1e-3, 0.3); });
-  EXPECT_NE(msg.find("force dump '" + path + "'"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("particles 0 and 1 cross"), std::string::npos) << msg;
+  std::string msg = error_of([&] { force_snapshot(crossed, 1e-3, 0.3); });
+  EXPECT_NE(msg.find("the spines of particles 0 and 1 cross"), std::string::npos) << msg;
   Configuration tiny = two_particles(0, 1, 0, 0, 2, 1, 0);
   tiny.box.L = 3;
-  msg = error_of([&] { write_force_dump(path, tiny, 1e-3, 0.3); });
-  EXPECT_NE(msg.find("force dump '" + path + "': neighbour list"), std::string::npos) << msg;
-  EXPECT_FALSE(fs::exists(path));
+  msg = error_of([&] { force_snapshot(tiny, 1e-3, 0.3); });
+  EXPECT_EQ(msg.rfind("neighbour list", 0), 0u) << msg;
 }
 
 }  // namespace

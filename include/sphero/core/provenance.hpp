@@ -19,4 +19,10 @@ struct Provenance {
 Provenance provenance();
 std::string provenance_isa();
 
+// One line naming a build: "<code_version>, <compiler>, <build_type> <build_flags>, isa <isa>".
+std::string describe_build(const Provenance& p);
+// Empty when a and b are the same build (every field equal); else the fields that differ,
+// "code_version v1 vs v2; isa ... vs ...". The bit-for-bit promise holds only within one build.
+std::string build_difference(const Provenance& a, const Provenance& b);
+
 }  // namespace sphero

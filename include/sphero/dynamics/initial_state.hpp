@@ -15,6 +15,7 @@
 // cannot press its spines through each other step after step (initial_state.cpp). The relaxed
 // state is a deterministic function of the seed.
 #include <cstdint>
+#include <functional>
 
 #include "sphero/geometry/configuration.hpp"
 
@@ -38,6 +39,9 @@ struct RelaxParams {
   double target_r_over_d = 0.5;  // stop when every touching pair has r >= this * d
   long long max_steps = 200000;
   double skin = 0.3;
+  // Asked every 64 steps; true stops the relaxation with sphero::Interrupted (it is deterministic,
+  // so a later start redoes it bit for bit). Empty: never stop.
+  std::function<bool()> stop;
 };
 
 struct RelaxReport {

@@ -9,7 +9,7 @@
 // renamed instead, and for that instant only `<path>.prev` exists).
 //
 // Every system call is checked (fwrite, fflush, fsync, fclose, rename, link); a failure (disk
-// full, quota, I/O error) throws sphero::Error "<what> '<path>': <step> '<file>': <strerror>",
+// full, quota, I/O error) throws sphero::IoError "<what> '<path>': <step> '<file>': <strerror>",
 // removes the temporary file and leaves `<path>` (and `<path>.prev`) as they were.
 //
 // Writers that cannot use a FILE* (the HDF5 library writes its own file) write to temp_path()

@@ -27,6 +27,8 @@
 //   meas/<name>            f64[any] each entry of RunState::measurements
 //   relax/steps i64[1], relax/min_r_over_d f64[1], relax/halvings i64[1], relax/reached i64[1]
 //   prov/{code_version,version,compiler,build_type,build_flags,isa}  string
+//   prov/earlier_builds    string, optional: the other builds this run was continued from
+//                          (only when a restart accepted another build; one per line)
 // Unknown entries are refused (a newer writer's file needs a newer reader).
 //
 // A file that is truncated, has a bad magic, an unsupported version, a wrong checksum, a missing
@@ -52,11 +54,13 @@ inline constexpr unsigned kCheckpointFormatVersion = 1;
 struct Checkpoint {
   TaskParams params;
   RunState state;
-  Provenance provenance;
+  Provenance provenance;       // the build that wrote the file
+  std::string earlier_builds;  // builds that ran earlier parts of the task, if not this one
 };
 
+// Throws IoError when the file cannot be written (the previous checkpoint stays).
 void write_checkpoint(const std::string& path, const TaskParams& params, const RunState& state,
-                      const Provenance& prov);
+                      const Provenance& prov, const std::string& earlier_builds = "");
 
 // Reads and checks `path`; throws sphero::Error on any problem.
 Checkpoint read_checkpoint(const std::string& path);

@@ -44,7 +44,6 @@
 #include "sphero/forces/force_field.hpp"
 #include "sphero/geometry/configuration.hpp"
 #include "sphero/measure/stress.hpp"
-#include "sphero/run/task_params.hpp"
 
 namespace sphero {
 
@@ -52,18 +51,8 @@ Configuration read_configuration(const std::string& path);
 // Atomic (AtomicFile): a reader never sees half a file.
 void write_configuration(const std::string& path, const Configuration& c);
 
-// Refuses (sphero::Error naming the option and the file) a configuration that is not the model
-// of `p`: N different from -N; a radius that is neither 0.5 nor 0.5 * -size_ratio, or not N/2 of
-// each; A/R different from -alpha; a packing fraction that differs from -phi. Shapes and phi are
-// compared to 1e-9 relative (A must be exactly 0 for -alpha 0).
-void check_configuration_matches(const Configuration& c, const TaskParams& p,
-                                 const std::string& path);
-
-// Forces, torques and stress of `c` without stepping: a fresh neighbour list with `skin`, the
-// reference kernel with extras, the rates at strain rate gdot, sample_stress. Throws when the
-// box is too small for the nearest-image rule or two spines cross.
-void write_force_dump(const std::string& path, const Configuration& c, double gdot, double skin);
-// The same from forces and a stress already computed (f must match c; its extras are written).
+// Formats the forces and stress of `c` (run/force_snapshot.hpp computes them; f must match c and
+// carry its extras).
 void write_force_dump(const std::string& path, const Configuration& c, const ForceResult& f,
                       const StressSample& s, double gdot, double skin);
 

@@ -4,12 +4,14 @@
 //                      build_type, build_flags, isa, units
 //   /parameters        one attribute per task option (alpha, phi, gdot, seed, N, ...)
 //   /run               attributes: steps, strain, samples, list_builds, relax_steps,
-//                      relax_min_r_over_d, relax_reached, wall_seconds, series_every, status
+//                      relax_min_r_over_d, relax_reached, wall_seconds, series_every, status,
+//                      earlier_builds (only when other builds ran parts of the task)
 //   /series/<column>   sampled time series (every series_every-th sample; statistics use all)
 //   /averages          table: name (strings), value, error, converged (0/1), samples, block_size
 //   /measurements/<k>  accumulated arrays of the measurements (histograms, bin edges, ...)
-// Written to <path>.tmp, flushed, fsynced and renamed into place: a crash leaves either the old
-// file or the new one, never a torn one.
+// Written to <path>.tmp, closed (its status checked), then committed like every file of ours
+// (commit_temp_file: fsync, rename, directory fsync): a crash leaves either the old file or the
+// new one, never a torn one. A failed write throws IoError and leaves no temporary file.
 #include <string>
 #include <vector>
 
@@ -30,6 +32,7 @@ struct RunInfo {
   double wall_seconds = 0;
   long long series_every = 1;
   std::string status = "finished";
+  std::string earlier_builds;  // other builds that ran parts of the task (-accept_other_build)
 };
 
 void write_task_result(const std::string& path, const TaskParams& params, const Provenance& prov,

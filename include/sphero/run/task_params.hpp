@@ -42,6 +42,7 @@ struct TaskParams {
   bool is_sample_step(long long step) const {
     return step >= transient_steps() && (step - transient_steps()) % sample_interval() == 0;
   }
+  long long sample_count() const;  // sample steps among 0 .. total_steps() - 1
 
   // As named numbers (for checkpoints and result attributes) and back; the model options are
   // the ones a restart must not change.

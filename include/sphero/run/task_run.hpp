@@ -3,6 +3,7 @@
 // Its whole state (RunState) can be saved and restored so that the restored run continues bit for
 // bit; the checkpoint and the sweep driver go through exactly this. No random numbers are drawn
 // after the initial placement, so there is no generator state to carry.
+#include <functional>
 #include <memory>
 
 #include "sphero/core/array_map.hpp"
@@ -21,10 +22,11 @@ struct RunState {
 
 class TaskRun {
  public:
-  // A fresh start: random placement from the seed, then the start-up relaxation.
-  explicit TaskRun(const TaskParams& p);
+  // A fresh start: random placement from the seed, then the start-up relaxation. `stop` is
+  // asked during the relaxation (see RelaxParams::stop: sphero::Interrupted).
+  explicit TaskRun(const TaskParams& p, std::function<bool()> stop = {});
   // Starts shearing from a given configuration (relaxed first, as a fresh start is).
-  TaskRun(const TaskParams& p, const Configuration& start);
+  TaskRun(const TaskParams& p, const Configuration& start, std::function<bool()> stop = {});
   // Continues a saved run exactly.
   TaskRun(const TaskParams& p, const RunState& saved);
 
@@ -39,7 +41,7 @@ class TaskRun {
   const RelaxReport& relax_report() const { return relax_; }
 
  private:
-  void start(Configuration c);
+  void start(Configuration c, std::function<bool()> stop);
 
   TaskParams p_;
   RelaxReport relax_;
