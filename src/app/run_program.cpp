@@ -11,8 +11,8 @@
 #include "sphero/app/petsc_options.hpp"
 #include "sphero/app/signals.hpp"
 #include "sphero/app/task_options.hpp"
-#include "sphero/core/error.hpp"
 #include "sphero/app/task_session.hpp"
+#include "sphero/core/error.hpp"
 #include "sphero/io/config_text.hpp"
 #include "sphero/run/force_snapshot.hpp"
 #include "sphero/run/task_run.hpp"
@@ -124,6 +124,10 @@ class Console : public SessionEvents {
                 step, strain);
     std::fflush(stdout);
   }
+  void placing() override {
+    std::printf("sphero-run: placing %lld particles and relaxing them\n", p_.N);
+    std::fflush(stdout);
+  }
   void started(const TaskRun& run) override {
     const RelaxReport& r = run.relax_report();
     std::printf(
@@ -202,9 +206,10 @@ int run(const TaskParams& params, const ProgramOptions& o) {
   switch (r.status) {
     case SessionStatus::Finished: {
       const TaskOutput& out = *r.output;
-      std::printf("sphero-run: done: %lld steps, strain %.6g, %lld samples, %lld list builds, %.1f s",
-                  out.info.steps, out.info.strain, (long long)out.series.rows(),
-                  out.info.list_builds, r.wall_seconds);
+      std::printf(
+          "sphero-run: done: %lld steps, strain %.6g, %lld samples, %lld list builds, %.1f s",
+          out.info.steps, out.info.strain, (long long)out.series.rows(), out.info.list_builds,
+          r.wall_seconds);
       bool converged = true;
       for (const char* q : {"p", "sigma"}) {
         const auto it = out.summary.find(q);

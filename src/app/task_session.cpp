@@ -54,8 +54,8 @@ std::string unwritable_folder(const std::string& what, const std::string& path) 
   if (::stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
     return what + " '" + path + "': the folder '" + dir + "' does not exist";
   if (::access(dir.c_str(), W_OK) != 0)
-    return what + " '" + path + "': cannot write in the folder '" + dir + "': " +
-           std::strerror(errno);
+    return what + " '" + path + "': cannot write in the folder '" + dir +
+           "': " + std::strerror(errno);
   return "";
 }
 
@@ -103,10 +103,10 @@ class Life {
     } catch (const Error& e) {
       return refuse(e.what());
     }
-    for (const auto& [what, path] : {std::pair<const char*, const std::string*>{"result file",
-                                                                                &f_.result},
-                                     {"checkpoint", &f_.checkpoint},
-                                     {"final configuration", &f_.final_config}}) {
+    for (const auto& [what, path] :
+         {std::pair<const char*, const std::string*>{"result file", &f_.result},
+          {"checkpoint", &f_.checkpoint},
+          {"final configuration", &f_.final_config}}) {
       const std::string why = unwritable_folder(what, *path);
       if (!why.empty()) return refuse(why);
     }
@@ -172,7 +172,12 @@ class Life {
   }
 
   bool fresh_start() {
-    const auto stop = [this] { return !stop_reason().empty(); };
+    std::string why;  // the reason the relaxation was stopped for
+    const auto stop = [this, &why] {
+      why = stop_reason();
+      return !why.empty();
+    };
+    ev_->placing();
     try {
       if (!f_.input_config.empty()) {
         Configuration c;
@@ -201,7 +206,7 @@ class Life {
         }
       }
     } catch (const Interrupted& e) {
-      set(SessionStatus::Interrupted, stop_reason() + ": stopped during the " + e.what() +
+      set(SessionStatus::Interrupted, why + ": stopped during the " + e.what() +
                                           " (nothing saved: the next start redoes it, with the "
                                           "same bits)");
       return false;

@@ -12,16 +12,12 @@
 namespace sphero {
 namespace {
 
-// Turns HDF5's negative return codes into an Error that names the file and the operation; a
-// failure while writing is an IoError (full disk, quota: the work that produced it is not lost).
+// Turns HDF5's negative return codes into an Error that names the file and the operation.
 struct H5Checker {
   std::string file;
-  bool writing = false;
   hid_t operator()(hid_t id, const char* what) const {
-    if (id >= 0) return id;
-    const std::string m = "result file '" + file + "': HDF5 failed to " + what;
-    if (writing) throw IoError(m);
-    throw Error(m);
+    if (id < 0) throw Error("result file '" + file + "': HDF5 failed to " + what);
+    return id;
   }
 };
 
@@ -34,12 +30,6 @@ class Handle {
   Handle(const Handle&) = delete;
   Handle& operator=(const Handle&) = delete;
   operator hid_t() const { return id_; }
-  // Hands the id over (for a close whose status must be checked).
-  hid_t release() {
-    const hid_t id = id_;
-    id_ = -1;
-    return id;
-  }
 
  private:
   hid_t id_;
@@ -104,19 +94,16 @@ void write_task_result(const std::string& path, const TaskParams& params, const 
                        const RunInfo& info, const SampleSeries& series, const Summary& summary,
                        const ArrayMap& measurements) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const std::string tmp = temp_path(path);
-  const H5Checker ck{path, /*writing=*/true};
-  // Removes the temporary file of a write that failed before it was committed.
-  struct Cleanup {
-    const std::string& tmp;
-    bool done = false;
-    ~Cleanup() {
-      if (!done) std::remove(tmp.c_str());
-    }
-  } cleanup{tmp};
+  // The file is built in memory (HDF5's core driver, no backing store) and its image written by
+  // AtomicFile like every file of ours. HDF5 itself never writes to the disk here: a write that
+  // fails half-way (full disk) would leave an HDF5 file object that cannot be closed, which the
+  // library then trips over at exit.
+  const H5Checker ck{path};
+  std::string image;
   {
-    Handle f(ck(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
-                ("create (as " + tmp + ")").c_str()),
+    Handle fapl(ck(H5Pcreate(H5P_FILE_ACCESS), "create a property list"), H5Pclose);
+    ck(H5Pset_fapl_core(fapl, 1 << 20, /*backing_store=*/0), "use the in-memory driver");
+    Handle f(ck(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), "create (in memory)"),
              H5Fclose);
     attr_string(ck, f, "format", "sphero-task-result");
     attr_double(ck, f, "format_version", 1);
@@ -185,11 +172,13 @@ void write_task_result(const std::string& path, const TaskParams& params, const 
       for (const auto& [k, v] : measurements)
         if (k.rfind("series/", 0) != 0) dataset_doubles(ck, g, k, v);
     }
-    // The close writes the last metadata: its status is the status of the whole file.
-    ck(H5Fclose(f.release()), "close (write the file to the end)");
+    ck(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush (in memory)");
+    const ssize_t size = H5Fget_file_image(f, nullptr, 0);
+    ck(hid_t(size), "get the size of the file image");
+    image.resize(std::size_t(size));
+    ck(hid_t(H5Fget_file_image(f, image.data(), image.size())), "get the file image");
   }
-  commit_temp_file(path, "result file", /*keep_previous=*/false);
-  cleanup.done = true;
+  atomic_write_file(path, image, "result file");
 }
 
 namespace {

@@ -46,8 +46,9 @@ void check_configuration_matches(const Configuration& c, const TaskParams& p,
   }
   const double phi = c.packing_fraction();
   if (!close_rel(phi, p.phi, rel)) {
-    m << at << "packing fraction " << to_text(phi) << " (L = " << to_text(c.box.L) << ") differs from -phi "
-      << to_text(p.phi) << " by more than " << to_text(rel) << " relative";
+    m << at << "packing fraction " << to_text(phi) << " (L = " << to_text(c.box.L)
+      << ") differs from -phi " << to_text(p.phi) << " by more than " << to_text(rel)
+      << " relative";
     throw Error(m.str());
   }
 }

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <hdf5.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -72,16 +73,37 @@ struct Outcome {
   std::string out;
 };
 
+// How the child is set up before it executes the program.
+struct Child {
+  long long file_size_limit = -1;     // RLIMIT_FSIZE in bytes (ulimit -f); -1: none
+  bool stop_signals_blocked = false;  // SIGTERM, SIGUSR1, SIGINT blocked (stay pending)
+  std::string launcher;               // e.g. mpiexec, with launcher_args before the program
+  Args launcher_args;
+};
+
 // Starts sphero-run with `args` in directory `cwd`, stdout and stderr into `log`.
-Proc start(const Args& args, const std::string& cwd, const std::string& log) {
-  std::vector<std::string> all{SPHERO_RUN_EXE};
+Proc start(const Args& args, const std::string& cwd, const std::string& log,
+           const Child& child = {}) {
+  std::vector<std::string> all;
+  if (!child.launcher.empty()) {
+    all.push_back(child.launcher);
+    all.insert(all.end(), child.launcher_args.begin(), child.launcher_args.end());
+  }
+  all.push_back(SPHERO_RUN_EXE);
   all.insert(all.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (std::string& a : all) argv.push_back(&a[0]);
   argv.push_back(nullptr);
   Proc p;
   p.log = log;
+  // Blocked before the fork, so that a signal sent right after it stays pending in the child
+  // (which inherits the mask through exec) whatever the timing.
+  sigset_t stop_set, old_set;
+  sigemptyset(&stop_set);
+  for (const int sig : {SIGTERM, SIGUSR1, SIGINT}) sigaddset(&stop_set, sig);
+  if (child.stop_signals_blocked) sigprocmask(SIG_BLOCK, &stop_set, &old_set);
   p.pid = ::fork();
+  if (p.pid != 0 && child.stop_signals_blocked) sigprocmask(SIG_SETMASK, &old_set, nullptr);
   if (p.pid == 0) {
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (fd < 0 || ::chdir(cwd.c_str()) != 0) ::_exit(126);
@@ -93,7 +115,12 @@ Proc start(const Args& args, const std::string& cwd, const std::string& log) {
     ::dup2(fd, 1);
     ::dup2(fd, 2);
     ::close(fd);
-    ::execv(argv[0], argv.data());
+    if (child.file_size_limit >= 0) {
+      const rlim_t lim = rlim_t(child.file_size_limit);
+      const struct rlimit rl { lim, lim };
+      if (::setrlimit(RLIMIT_FSIZE, &rl) != 0) ::_exit(125);
+    }
+    ::execvp(argv[0], argv.data());
     ::_exit(127);
   }
   EXPECT_GT(p.pid, 0) << "fork failed";
@@ -220,12 +247,23 @@ class SpheroRun : public test::TempDirTest {
   }
 
   // Runs the program with the output <name>.h5 (log <name>.log).
-  Proc start_task(const Args& args, const std::string& name, const std::string& log_tag = "") {
-    return start(args + Args{"-output", file(name + ".h5")}, dir_, file(name + log_tag + ".log"));
+  Proc start_task(const Args& args, const std::string& name, const std::string& log_tag = "",
+                  const Child& child = {}) {
+    return start(args + Args{"-output", file(name + ".h5")}, dir_, file(name + log_tag + ".log"),
+                 child);
   }
-  Outcome run_task(const Args& args, const std::string& name, const std::string& log_tag = "") {
-    Proc p = start_task(args, name, log_tag);
+  Outcome run_task(const Args& args, const std::string& name, const std::string& log_tag = "",
+                   const Child& child = {}) {
+    Proc p = start_task(args, name, log_tag, child);
     return finish(p);
+  }
+  // Waits until the log of `p` says `text`.
+  void wait_for(const Proc& p, const std::string& text) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (!contains(slurp(p.log), text)) {
+      ASSERT_LT(std::chrono::steady_clock::now(), deadline) << slurp(p.log);
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
   }
   // Several independent runs side by side: {args, output name, log tag}.
   struct Job {
@@ -392,12 +430,8 @@ TEST_F(SpheroRun, SigtermWritesACheckpointAndTheContinuationIsExact) {
   const Args args = task_args(p);
   Proc straight = start_task(args, "straight");
   Proc run = start_task(args, "split", "_0");
-  // The line after the start-up relaxation: the handlers are in place and shearing begins.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (!contains(slurp(run.log), "start-up relaxation")) {
-    ASSERT_LT(std::chrono::steady_clock::now(), deadline) << slurp(run.log);
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
+  // The line after the start-up relaxation: shearing begins.
+  wait_for(run, "start-up relaxation");
   ASSERT_EQ(::kill(run.pid, SIGTERM), 0);
   const Outcome o = finish(run);
   ASSERT_EQ(o.code, kExitInterrupted) << o.out;
@@ -447,6 +481,15 @@ TEST_F(SpheroRun, BadOptionsAreRefusedBeforeAnyWork) {
       {{"-phi", "0.8x"}, {"option -phi '0.8x' is not a number"}},
       {{"-N", "abc"}, {"option -N 'abc' is not an integer"}},
       {{"-series_every", "2.5"}, {"option -series_every '2.5' is not an integer"}},
+      // Fewer than two samples: no error bar; refused before the run, not after it.
+      {{"-transient", "0.5", "-sample_every", "0.5"},
+       {"option -sample_every 0.5 is out of range", "it gives 1 sample;", "at least 2"}},
+      // The step count overflowed in llround and the task ran 0 steps.
+      {{"-strain", "1e20"},
+       {"option -strain 1e+20 with -gdot 0.01 and -dt 0.02 is out of range", "at most 2^50"}},
+      // A subnormal rate is a number (the range check speaks for it); an overflow is not.
+      {{"-gdot", "1e-320"}, {"option -strain 1 with -gdot 1e-320", "at most 2^50"}},
+      {{"-gdot", "1e400"}, {"option -gdot '1e400' is too large for a double"}},
       // 8 particles at phi 0.8, alpha 1: L = 5.14 < 2 (2 (A + R)_max + skin) = 6.2.
       {{"-N", "8"},
        {"option -N 8 is too small", "must be at least 6.2", "the smallest N that works is 12"}},
@@ -459,6 +502,7 @@ TEST_F(SpheroRun, BadOptionsAreRefusedBeforeAnyWork) {
   for (std::size_t k = 0; k < cases.size(); ++k) {
     EXPECT_EQ(o[k].code, kExitBadInput) << cases[k].args[0] << " " << cases[k].args[1] << "\n"
                                         << o[k].out;
+    EXPECT_FALSE(contains(o[k].out, "placing")) << o[k].out;
     for (const std::string& s : cases[k].said) EXPECT_TRUE(contains(o[k].out, s)) << o[k].out;
     EXPECT_FALSE(contains(o[k].out, "start-up relaxation")) << o[k].out;
   }
@@ -824,6 +868,154 @@ TEST_F(SpheroRun, ResultFileIsSelfDescribing) {
   EXPECT_EQ(m.at("P_theta").size(), std::size_t(p.theta_bins));
   EXPECT_EQ(m.at("theta_edges").size(), std::size_t(p.theta_bins + 1));
   for (const double e : m.at("vartheta_edges")) EXPECT_TRUE(std::isfinite(e));
+}
+
+// ---- 11. the smallest task ----------------------------------------------------------------------
+
+// Two samples, the fewest that give an error bar: the task finishes and writes everything.
+TEST_F(SpheroRun, ATaskOfTwoSamplesFinishes) {
+  TaskParams p = small_params();
+  p.transient = 0.5;
+  p.sample_every = 0.25;  // samples at steps 2500 and 3750 of 5000
+  ASSERT_EQ(p.sample_count(), 2);
+  const Outcome o = run_task(task_args(p), "two");
+  ASSERT_EQ(o.code, kExitOk) << o.out;
+  EXPECT_EQ(read_result_attributes(file("two.h5"), "run").at("samples")[0], 2);
+  EXPECT_TRUE(fs::exists(file("two.h5.final.txt")));
+  const std::vector<std::string> names = average_names(file("two.h5"));
+  EXPECT_NE(std::find(names.begin(), names.end(), "p"), names.end());
+}
+
+// ---- 12. a write that fails after work was done
+// ---------------------------------------------------
+
+// A file-size limit (ulimit -f; a full disk acts alike) makes the next checkpoint fail: exit 74,
+// the message names the file and the cause, the previous checkpoint is untouched, no temporary
+// file is left, and once the limit is gone the task continues and ends bit for bit as a straight
+// run does.
+TEST_F(SpheroRun, AFailedWriteExits74AndLosesNothing) {
+  const Args args = task_args(small_params());
+  Proc straight = start_task(args, "straight");
+  const Outcome first = run_task(args + Args{"-stop_after_steps", "1500"}, "split", "_0");
+  ASSERT_EQ(first.code, kExitInterrupted) << first.out;
+  const std::string chk = file("split.h5.chk");
+  const std::string saved = slurp(chk);
+  ASSERT_GT(saved.size(), 4096u);
+  Child limited;
+  limited.file_size_limit = 4096;
+  const Outcome full = run_task(args + Args{"-stop_after_steps", "1500"}, "split", "_1", limited);
+  EXPECT_EQ(full.code, kExitIoError) << full.out;
+  EXPECT_TRUE(contains(full.out, "checkpoint '" + chk + "'")) << full.out;
+  EXPECT_TRUE(contains(full.out, std::strerror(EFBIG))) << full.out;
+  EXPECT_TRUE(contains(full.out, "the last checkpoint stays")) << full.out;
+  EXPECT_EQ(slurp(chk), saved) << "the failed write touched the checkpoint";
+  EXPECT_FALSE(fs::exists(chk + ".tmp"));
+  EXPECT_FALSE(fs::exists(file("split.h5")));
+  const Outcome last = run_task(args, "split", "_2");
+  ASSERT_EQ(last.code, kExitOk) << last.out;
+  EXPECT_TRUE(contains(last.out, "continuing from " + chk + " at step 1500")) << last.out;
+  const Outcome s = finish(straight);
+  ASSERT_EQ(s.code, kExitOk) << s.out;
+  expect_same_results(file("straight.h5"), file("split.h5"));
+}
+
+// ---- 13. a checkpoint of another build
+// ------------------------------------------------------------
+
+// The bit-for-bit promise holds within one build: a checkpoint written by another one (here the
+// same state with another instruction set recorded) is refused naming both builds, and continued
+// only with -accept_other_build, which the result records.
+TEST_F(SpheroRun, ACheckpointOfAnotherBuildIsRefusedUnlessAccepted) {
+  const TaskParams p = small_params();
+  const Args args = task_args(p);
+  Proc straight = start_task(args, "straight");
+  const Outcome first = run_task(args + Args{"-stop_after_steps", "1500"}, "split", "_0");
+  ASSERT_EQ(first.code, kExitInterrupted) << first.out;
+  const std::string chk = file("split.h5.chk");
+  Checkpoint ck = read_checkpoint(chk);
+  Provenance other = ck.provenance;
+  other.isa = "x86-64 elsewhere";
+  write_checkpoint(chk, ck.params, ck.state, other);
+  const std::string saved = slurp(chk);
+
+  const Outcome refused = run_task(args, "split", "_1");
+  EXPECT_EQ(refused.code, kExitBadInput) << refused.out;
+  for (const std::string& said :
+       {"checkpoint '" + chk + "': written by another build",
+        "isa 'x86-64 elsewhere' vs '" + provenance().isa + "'", std::string("-accept_other_build")})
+    EXPECT_TRUE(contains(refused.out, said)) << said << "\n" << refused.out;
+  EXPECT_EQ(slurp(chk), saved);
+  EXPECT_FALSE(fs::exists(file("split.h5")));
+
+  const Outcome accepted = run_task(args + Args{"-accept_other_build"}, "split", "_2");
+  ASSERT_EQ(accepted.code, kExitOk) << accepted.out;
+  EXPECT_TRUE(contains(accepted.out, "warning: checkpoint '" + chk +
+                                         "': continuing a checkpoint "
+                                         "of another build"))
+      << accepted.out;
+  EXPECT_TRUE(contains(read_result_string_attribute(file("split.h5"), "run", "earlier_builds"),
+                       "isa x86-64 elsewhere"));
+  EXPECT_TRUE(contains(read_checkpoint(chk).earlier_builds, "isa x86-64 elsewhere"));
+  const Outcome s = finish(straight);
+  ASSERT_EQ(s.code, kExitOk) << s.out;
+  // Really the same build here, so the bits agree.
+  expect_same_results(file("straight.h5"), file("split.h5"));
+}
+
+// ---- 14. stop signals outside the shearing loop
+// ---------------------------------------------------
+
+// A signal during the start-up relaxation stops it at once (exit 75, nothing to save); the next
+// start redoes the relaxation, which is deterministic, and ends as a straight run does.
+TEST_F(SpheroRun, SigtermDuringTheStartupRelaxationStopsAndTheRestartIsExact) {
+  TaskParams p = small_params();
+  p.N = 256;
+  p.phi = 0.9;
+  p.strain = 0.5;
+  p.transient = 0.1;
+  const Args args = task_args(p) + Args{"-relax_max_motion", "3e-5"};  // ~40000 relaxation steps
+  Proc straight = start_task(args, "straight");
+  Proc run = start_task(args, "split", "_0");
+  wait_for(run, "placing 256 particles");
+  ASSERT_EQ(::kill(run.pid, SIGTERM), 0);
+  const Outcome o = finish(run);
+  ASSERT_EQ(o.code, kExitInterrupted) << o.out;
+  EXPECT_TRUE(contains(
+      o.out, "signal " + std::to_string(SIGTERM) + ": stopped during the start-up relaxation"))
+      << o.out;
+  EXPECT_FALSE(contains(o.out, "start-up relaxation 1")) << "the relaxation ran to its end";
+  EXPECT_FALSE(fs::exists(file("split.h5.chk")));
+  const Outcome again = run_task(args, "split", "_1");
+  ASSERT_EQ(again.code, kExitOk) << again.out;
+  const Outcome s = finish(straight);
+  ASSERT_EQ(s.code, kExitOk) << s.out;
+  expect_same_results(file("straight.h5"), file("split.h5"));
+}
+
+// A stop signal that arrives before the program could install its handler (here: blocked in the
+// child, so it is pending when the program starts) still ends in exit 75, not in a killed task.
+TEST_F(SpheroRun, ASignalPendingAtStartEndsInExit75) {
+  Child blocked;
+  blocked.stop_signals_blocked = true;
+  Proc p = start_task(task_args(small_params()), "early", "", blocked);
+  ASSERT_EQ(::kill(p.pid, SIGTERM), 0);
+  const Outcome o = finish(p);
+  EXPECT_EQ(o.code, kExitInterrupted) << o.out;
+  EXPECT_TRUE(contains(o.out, "stopped before the task started; nothing to save")) << o.out;
+  EXPECT_EQ(non_log_files(), std::vector<std::string>{});
+}
+
+// ---- 15. one task, one rank ---------------------------------------------------------------------
+
+TEST_F(SpheroRun, MoreThanOneRankIsRefusedPointingToTheSweepDriver) {
+  Child mpi;
+  mpi.launcher = SPHERO_MPIEXEC;
+  mpi.launcher_args = {"-n", "2", "--oversubscribe"};
+  const Outcome o = run_task(task_args(small_params()), "mpi", "", mpi);
+  EXPECT_NE(o.code, kExitOk) << o.out;
+  EXPECT_TRUE(contains(o.out, "sphero-run runs one task on one rank")) << o.out;
+  EXPECT_TRUE(contains(o.out, "use sphero-sweep")) << o.out;
+  EXPECT_FALSE(fs::exists(file("mpi.h5.chk")));
 }
 
 }  // namespace

@@ -4,9 +4,11 @@
 // (no .tmp left behind, an old file replaced whole or not at all); errors that name the file.
 #include <gtest/gtest.h>
 #include <hdf5.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -224,6 +226,39 @@ TEST_F(ResultFile, FailedWriteKeepsTheOldFileAndLeavesNoTmp) {
   EXPECT_NE(msg2.find("result file '" + blocked + "'"), std::string::npos) << msg2;
   EXPECT_FALSE(fs::exists(blocked + ".tmp"));
   EXPECT_TRUE(fs::is_directory(blocked + "/inside"));
+}
+
+// A write that fails for lack of room (here a file-size limit, as a full disk) is an IoError naming
+// the file and the cause: the old file stays whole, and no temporary file is left.
+TEST_F(ResultFile, AFullDiskIsAnIoErrorThatKeepsTheOldFile) {
+  Result r;
+  r.measurements["big"] = std::vector<double>(20000, 1.5);  // 160 kB
+  const std::string path = file("r.h5");
+  Result small = r;
+  small.measurements.erase("big");
+  small.write(path);
+  const std::string old = test::slurp(path);
+  std::signal(SIGXFSZ, SIG_IGN);
+  struct rlimit lim {};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &lim), 0);
+  const struct rlimit saved = lim;
+  lim.rlim_cur = 65536;
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &lim), 0);
+  bool io_error = false;
+  std::string msg;
+  try {
+    r.write(path);
+  } catch (const IoError& e) {
+    io_error = true;
+    msg = e.what();
+  } catch (const Error& e) {
+    msg = e.what();
+  }
+  ::setrlimit(RLIMIT_FSIZE, &saved);
+  EXPECT_TRUE(io_error) << msg;
+  EXPECT_NE(msg.find("result file '" + path + "'"), std::string::npos) << msg;
+  EXPECT_EQ(files(), std::vector<std::string>{"r.h5"}) << "a failed write left a .tmp";
+  EXPECT_EQ(test::slurp(path), old);
 }
 
 TEST_F(ResultFile, ReadingErrorsNameTheFile) {

@@ -15,6 +15,7 @@
 #include "same_bits.hpp"
 #include "sphero/core/error.hpp"
 #include "sphero/run/task_run.hpp"
+#include "test_files.hpp"
 
 namespace sphero {
 namespace {
@@ -166,6 +167,43 @@ TEST(TaskParams, ScheduleArithmetic) {
   EXPECT_EQ(r.total_steps(), 150);
   EXPECT_EQ(r.transient_steps(), 50);
   EXPECT_EQ(r.sample_interval(), 5);
+}
+
+TEST(TaskParams, SampleCountIsTheNumberOfSampleSteps) {
+  TaskParams p;
+  p.gdot = 1e-2, p.dt = 0.02, p.strain = 1;
+  for (const double transient : {0.0, 0.2, 0.5, 0.9998})
+    for (const double every : {1e-9, 0.0002, 0.02, 0.05, 0.25, 0.3, 0.5, 0.9}) {
+      p.transient = transient, p.sample_every = every;
+      long long count = 0;  // the steps TaskRun::advance samples at: 0 .. total - 1
+      for (long long s = 0; s < p.total_steps(); ++s) count += p.is_sample_step(s) ? 1 : 0;
+      EXPECT_EQ(p.sample_count(), count) << transient << " " << every;
+    }
+}
+
+TEST(TaskParams, TasksOfFewerThanTwoSamplesOrTooManyStepsAreRefused) {
+  TaskParams p;
+  p.gdot = 1e-2, p.strain = 1, p.transient = 0.5, p.sample_every = 0.5;
+  ASSERT_EQ(p.sample_count(), 1);
+  std::string msg = test::error_of([&] { p.validate(); });
+  EXPECT_NE(msg.find("option -sample_every 0.5 is out of range"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("gives 1 sample;"), std::string::npos) << msg;
+  p.sample_every = 0.25;
+  EXPECT_EQ(p.sample_count(), 2);
+  EXPECT_NO_THROW(p.validate());
+  // 1e20 / (1e-2 * 0.02) = 5e23 steps: llround would overflow; the count saturates and is refused.
+  p.strain = 1e20;
+  EXPECT_GT(p.total_steps(), 1LL << 50);
+  msg = test::error_of([&] { p.validate(); });
+  EXPECT_NE(msg.find("option -strain 1e+20 with -gdot 0.01 and -dt 0.02 is out of range"),
+            std::string::npos)
+      << msg;
+  // 2^50 steps exactly is allowed.
+  p.strain = 0x1p50 * p.gdot * p.dt;
+  EXPECT_EQ(p.total_steps(), 1LL << 50);
+  p.transient = 0;
+  p.sample_every = p.strain / 4;
+  EXPECT_NO_THROW(p.validate());
 }
 
 TaskParams short_task() {

@@ -34,13 +34,13 @@ struct TaskFiles {
 };
 
 struct SessionOptions {
-  double checkpoint_every = 900;     // wall-clock seconds between checkpoints
-  double progress_every = 30;        // wall-clock seconds between progress events
-  long long chunk_steps = 200;       // steps between looks at the clocks and the stop request
-  long long series_every = 1;        // store every k-th sample in the result's series
-  long long stop_after_steps = -1;   // checkpoint and stop after this many steps (-1: off)
-  bool restart = true;               // continue from the checkpoint when there is one
-  bool accept_other_build = false;   // continue a checkpoint that another build wrote
+  double checkpoint_every = 900;    // wall-clock seconds between checkpoints
+  double progress_every = 30;       // wall-clock seconds between progress events
+  long long chunk_steps = 200;      // steps between looks at the clocks and the stop request
+  long long series_every = 1;       // store every k-th sample in the result's series
+  long long stop_after_steps = -1;  // checkpoint and stop after this many steps (-1: off)
+  bool restart = true;              // continue from the checkpoint when there is one
+  bool accept_other_build = false;  // continue a checkpoint that another build wrote
 };
 
 enum class SessionStatus {
@@ -66,11 +66,11 @@ struct TaskOutput {
 
 struct SessionResult {
   SessionStatus status = SessionStatus::Refused;
-  std::string message;     // what went wrong, or for Interrupted what was saved where
-  long long steps = 0;     // steps of the task done when the session ended
-  long long steps_run = 0;  // steps done by this session
-  double wall_seconds = 0;  // of this session
-  bool resumed = false;     // continued from a checkpoint
+  std::string message;               // what went wrong, or for Interrupted what was saved where
+  long long steps = 0;               // steps of the task done when the session ended
+  long long steps_run = 0;           // steps done by this session
+  double wall_seconds = 0;           // of this session
+  bool resumed = false;              // continued from a checkpoint
   std::optional<TaskOutput> output;  // Finished only
 };
 
@@ -80,6 +80,9 @@ class SessionEvents {
   virtual ~SessionEvents() = default;
   virtual void warning(const std::string& /*text*/) {}
   virtual void resumed(const std::string& /*checkpoint*/, long long /*step*/, double /*strain*/) {}
+  // A fresh start begins: the placement (or reading the start file) and the start-up relaxation
+  // come next.
+  virtual void placing() {}
   // After the placement (or the start file) and the start-up relaxation.
   virtual void started(const TaskRun& /*run*/) {}
   // Every SessionOptions::progress_every seconds: the run, steps done by this session, seconds.

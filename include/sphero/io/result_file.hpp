@@ -9,9 +9,9 @@
 //   /series/<column>   sampled time series (every series_every-th sample; statistics use all)
 //   /averages          table: name (strings), value, error, converged (0/1), samples, block_size
 //   /measurements/<k>  accumulated arrays of the measurements (histograms, bin edges, ...)
-// Written to <path>.tmp, closed (its status checked), then committed like every file of ours
-// (commit_temp_file: fsync, rename, directory fsync): a crash leaves either the old file or the
-// new one, never a torn one. A failed write throws IoError and leaves no temporary file.
+// Built in memory and written like every file of ours (AtomicFile: <path>.tmp, fsync, rename,
+// directory fsync): a crash leaves either the old file or the new one, never a torn one. A failed
+// write throws IoError and leaves the old file and no temporary file.
 #include <string>
 #include <vector>
 
