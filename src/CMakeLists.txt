@@ -1,7 +1,8 @@
 # Layers, each a library; the arrows point one way:
 #   sphero_physics (core, geometry, forces, dynamics, measure, stats, run): no MPI, HDF5 or PETSc
+#   sphero_sweep   (sweep definition: value lists, task keys, plan)  -> physics
 #   sphero_io      (checkpoint, text configurations, HDF5 results)  -> physics
-#   sphero_app     (PETSc options, the task program's logic)         -> io, physics
+#   sphero_app     (PETSc options, the task program's logic)         -> io, sweep, physics
 file(GLOB SPHERO_PHYSICS_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/geometry/*.cpp
@@ -23,13 +24,17 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     PROPERTIES COMPILE_OPTIONS -fno-tree-slp-vectorize)
 endif()
 
+file(GLOB SPHERO_SWEEP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sweep/*.cpp)
+add_library(sphero_sweep STATIC ${SPHERO_SWEEP_SOURCES})
+target_link_libraries(sphero_sweep PUBLIC sphero_physics)
+
 file(GLOB SPHERO_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
 add_library(sphero_io STATIC ${SPHERO_IO_SOURCES})
 target_link_libraries(sphero_io PUBLIC sphero_physics sphero_hdf5)
 
 file(GLOB SPHERO_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 add_library(sphero_app STATIC ${SPHERO_APP_SOURCES})
-target_link_libraries(sphero_app PUBLIC sphero_io PkgConfig::PETSC MPI::MPI_CXX)
+target_link_libraries(sphero_app PUBLIC sphero_io sphero_sweep PkgConfig::PETSC MPI::MPI_CXX)
 
 add_executable(sphero-run programs/sphero_run.cpp)
 target_link_libraries(sphero-run PRIVATE sphero_app)

@@ -24,5 +24,6 @@ endfunction()
 
 sphero_add_tests(physics sphero_physics unit)
 sphero_add_tests(io sphero_io unit)
+sphero_add_tests(sweep sphero_sweep unit)
 sphero_add_tests(app sphero_app unit)
 sphero_add_tests(validation sphero_app validation)
