@@ -13,10 +13,52 @@
 namespace sphero {
 namespace {
 
-PetscErrorCode declare(TaskParams* p, char* seed, size_t seed_len) {
-  PetscInt N = PetscInt(p->N), relax_steps = PetscInt(p->relax_max_steps);
-  PetscInt side_weight = p->side_weight, cap_bins = p->cap_bins, flat_bins = p->flat_bins,
-           theta_bins = p->theta_bins, block_samples = PetscInt(p->block_samples);
+// A model option and the TaskParams field it sets (exactly one of the three pointers).
+struct Field {
+  ModelOption option;
+  double TaskParams::*real;
+  long long TaskParams::*wide;
+  int TaskParams::*narrow;
+};
+
+Field real(const char* name, const char* help, double TaskParams::*f) {
+  return {{name, help, false}, f, nullptr, nullptr};
+}
+Field wide(const char* name, const char* help, long long TaskParams::*f) {
+  return {{name, help, true}, nullptr, f, nullptr};
+}
+Field narrow(const char* name, const char* help, int TaskParams::*f) {
+  return {{name, help, true}, nullptr, nullptr, f};
+}
+
+const std::vector<Field>& fields() {
+  static const std::vector<Field> f = {
+      wide("-N", "Number of particles (even: half small, half big)", &TaskParams::N),
+      real("-size_ratio", "Radius ratio R_big/R_small (1: monodisperse)", &TaskParams::size_ratio),
+      real("-dt", "Heun time step (units t0)", &TaskParams::dt),
+      real("-strain", "Total shear strain of the run", &TaskParams::strain),
+      real("-transient", "Strain discarded before sampling starts", &TaskParams::transient),
+      real("-sample_every", "Strain between samples (statistics use every one)",
+           &TaskParams::sample_every),
+      real("-skin", "Neighbour-list skin (units 2 R_small)", &TaskParams::skin),
+      real("-relax_max_motion", "Start-up relaxation: largest motion of a particle per step",
+           &TaskParams::relax_max_motion),
+      real("-relax_target", "Start-up relaxation: stop when every contact has r/d above this",
+           &TaskParams::relax_target),
+      wide("-relax_max_steps", "Start-up relaxation: most steps", &TaskParams::relax_max_steps),
+      narrow("-side_weight", "Weight of a side-to-side contact in the rattler rule (1 or 2)",
+             &TaskParams::side_weight),
+      narrow("-cap_bins", "P(vartheta) bins on each cap (uniform in arc length)",
+             &TaskParams::cap_bins),
+      narrow("-flat_bins", "P(vartheta) bins on the flat side", &TaskParams::flat_bins),
+      narrow("-theta_bins", "P(theta) bins of the spine orientation", &TaskParams::theta_bins),
+      wide("-block_samples", "Samples per block of the histograms (their error bars)",
+           &TaskParams::block_samples),
+  };
+  return f;
+}
+
+PetscErrorCode declare_task(TaskParams* p, char* seed, size_t seed_len) {
   PetscFunctionBeginUser;
   PetscOptionsBegin(PETSC_COMM_WORLD, nullptr, "Task: one (alpha, phi, gdot, seed) run", "sphero");
   PetscCall(PetscOptionsReal("-alpha", "Asphericity A/R of every particle (0: disks)", "", p->alpha,
@@ -27,47 +69,8 @@ PetscErrorCode declare(TaskParams* p, char* seed, size_t seed_len) {
       PetscOptionsReal("-gdot", "Shear strain rate (units 1/t0)", "", p->gdot, &p->gdot, nullptr));
   PetscCall(PetscOptionsString("-seed", "Seed of the random initial placement (0 .. 2^53)", "",
                                seed, seed, seed_len, nullptr));
-  PetscCall(PetscOptionsInt("-N", "Number of particles (even: half small, half big)", "", N, &N,
-                            nullptr));
-  PetscCall(PetscOptionsReal("-size_ratio", "Radius ratio R_big/R_small (1: monodisperse)", "",
-                             p->size_ratio, &p->size_ratio, nullptr));
-  PetscCall(PetscOptionsReal("-dt", "Heun time step (units t0)", "", p->dt, &p->dt, nullptr));
-  PetscCall(PetscOptionsReal("-strain", "Total shear strain of the run", "", p->strain, &p->strain,
-                             nullptr));
-  PetscCall(PetscOptionsReal("-transient", "Strain discarded before sampling starts", "",
-                             p->transient, &p->transient, nullptr));
-  PetscCall(PetscOptionsReal("-sample_every", "Strain between samples (statistics use every one)",
-                             "", p->sample_every, &p->sample_every, nullptr));
-  PetscCall(PetscOptionsReal("-skin", "Neighbour-list skin (units 2 R_small)", "", p->skin,
-                             &p->skin, nullptr));
-  PetscCall(PetscOptionsReal("-relax_max_motion",
-                             "Start-up relaxation: largest motion of a particle per step", "",
-                             p->relax_max_motion, &p->relax_max_motion, nullptr));
-  PetscCall(PetscOptionsReal("-relax_target",
-                             "Start-up relaxation: stop when every contact has r/d above this", "",
-                             p->relax_target, &p->relax_target, nullptr));
-  PetscCall(PetscOptionsInt("-relax_max_steps", "Start-up relaxation: most steps", "", relax_steps,
-                            &relax_steps, nullptr));
-  PetscCall(PetscOptionsInt("-side_weight",
-                            "Weight of a side-to-side contact in the rattler rule (1 or 2)", "",
-                            side_weight, &side_weight, nullptr));
-  PetscCall(PetscOptionsInt("-cap_bins", "P(vartheta) bins on each cap (uniform in arc length)", "",
-                            cap_bins, &cap_bins, nullptr));
-  PetscCall(PetscOptionsInt("-flat_bins", "P(vartheta) bins on the flat side", "", flat_bins,
-                            &flat_bins, nullptr));
-  PetscCall(PetscOptionsInt("-theta_bins", "P(theta) bins of the spine orientation", "", theta_bins,
-                            &theta_bins, nullptr));
-  PetscCall(PetscOptionsInt("-block_samples",
-                            "Samples per block of the histograms (their error bars)", "",
-                            block_samples, &block_samples, nullptr));
+  PetscCall(declare_model_options(PetscOptionsObject, p));
   PetscOptionsEnd();
-  p->side_weight = int(side_weight);
-  p->cap_bins = int(cap_bins);
-  p->flat_bins = int(flat_bins);
-  p->theta_bins = int(theta_bins);
-  p->block_samples = block_samples;
-  p->N = N;
-  p->relax_max_steps = relax_steps;
   PetscFunctionReturn(0);
 }
 
@@ -82,15 +85,50 @@ std::uint64_t parse_seed(const std::string& s) {
 
 }  // namespace
 
+const std::vector<ModelOption>& model_options() {
+  static const std::vector<ModelOption> list = [] {
+    std::vector<ModelOption> l;
+    for (const Field& f : fields()) l.push_back(f.option);
+    return l;
+  }();
+  return list;
+}
+
+PetscErrorCode declare_model_options(PetscOptionItems* PetscOptionsObject, TaskParams* p) {
+  PetscFunctionBeginUser;
+  for (const Field& f : fields()) {
+    const char* name = f.option.name;
+    const char* help = f.option.help;
+    if (f.real) {
+      PetscCall(PetscOptionsReal(name, help, "", p->*f.real, &(p->*f.real), nullptr));
+    } else {
+      PetscInt v = f.wide ? PetscInt(p->*f.wide) : PetscInt(p->*f.narrow);
+      PetscCall(PetscOptionsInt(name, help, "", v, &v, nullptr));
+      // require_model_numbers() has checked that a given value fits an int.
+      if (f.wide)
+        p->*f.wide = v;
+      else
+        p->*f.narrow = int(v);
+    }
+  }
+  PetscFunctionReturn(0);
+}
+
+void require_model_numbers() {
+  // Reals first, then integers, as one require_numbers call would.
+  for (const Field& f : fields())
+    if (f.real) require_numbers({f.option.name}, {});
+  for (const Field& f : fields())
+    if (!f.real) require_numbers({}, {f.option.name});
+}
+
 TaskParams read_task_options(const TaskParams& defaults) {
-  require_numbers({"-alpha", "-phi", "-gdot", "-size_ratio", "-dt", "-strain", "-transient",
-                   "-sample_every", "-skin", "-relax_max_motion", "-relax_target"},
-                  {"-N", "-relax_max_steps", "-side_weight", "-cap_bins", "-flat_bins",
-                   "-theta_bins", "-block_samples"});
+  require_numbers({"-alpha", "-phi", "-gdot"}, {});
+  require_model_numbers();
   TaskParams p = defaults;
   char seed[64];
   std::snprintf(seed, sizeof seed, "%llu", (unsigned long long)p.seed);
-  petsc_check(declare(&p, seed, sizeof seed), "task options");
+  petsc_check(declare_task(&p, seed, sizeof seed), "task options");
   p.seed = parse_seed(seed);
   p.validate();
   return p;
