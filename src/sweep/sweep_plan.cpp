@@ -329,39 +329,42 @@ std::string task_key(double alpha, double phi, double gdot, std::uint64_t seed) 
          "_s" + std::to_string(seed);
 }
 
-std::vector<PlannedTask> plan_tasks(const SweepSpec& spec) {
+void SweepSpec::check() const {
   auto check_list = [](const char* option, const auto& values) {
     if (values.empty()) throw Error(std::string("option ") + option + " has no values");
     if (values.size() > kMaxListValues)
       throw Error(std::string("option ") + option + " has " + std::to_string(values.size()) +
                   " values; allowed at most " + std::to_string(kMaxListValues));
     auto sorted = values;
+    for (const auto v : sorted)
+      if (!std::isfinite(double(v)))  // would also break the sort below
+        throw Error(std::string("option ") + option + " has a value that is not a finite number");
     std::sort(sorted.begin(), sorted.end());
     const auto dup = std::adjacent_find(sorted.begin(), sorted.end());
     if (dup != sorted.end())
       throw Error(std::string("option ") + option + ": the value " + value_text(*dup) +
                   " appears twice (allowed: each value once)");
   };
-  check_list("-alpha", spec.alpha);
-  check_list("-phi", spec.phi);
-  check_list("-gdot", spec.gdot);
-  check_list("-seed", spec.seed);
+  check_list("-alpha", alpha);
+  check_list("-phi", phi);
+  check_list("-gdot", gdot);
+  check_list("-seed", seed);
   // The four sizes are each <= kMaxListValues, so their product cannot overflow 64 bits.
   const unsigned long long n =
-      (unsigned long long)spec.alpha.size() * spec.phi.size() * spec.gdot.size() * spec.seed.size();
+      (unsigned long long)alpha.size() * phi.size() * gdot.size() * seed.size();
   if (n > kMaxSweepTasks)
-    throw Error("sweep: " + std::to_string(spec.alpha.size()) + " alpha x " +
-                std::to_string(spec.phi.size()) + " phi x " + std::to_string(spec.gdot.size()) +
-                " gdot x " + std::to_string(spec.seed.size()) + " seeds = " + std::to_string(n) +
+    throw Error("sweep: " + std::to_string(alpha.size()) + " alpha x " +
+                std::to_string(phi.size()) + " phi x " + std::to_string(gdot.size()) + " gdot x " +
+                std::to_string(seed.size()) + " seeds = " + std::to_string(n) +
                 " tasks; allowed at most " + std::to_string(kMaxSweepTasks));
 
-  std::map<double, double> strain_of;
-  for (const GdotStrain& g : spec.strain_for_gdot) {
-    if (std::find(spec.gdot.begin(), spec.gdot.end(), g.gdot) == spec.gdot.end()) {
+  std::map<double, double> strain_of;  // each gdot once
+  for (const GdotStrain& g : strain_for_gdot) {
+    if (std::find(gdot.begin(), gdot.end(), g.gdot) == gdot.end()) {
       std::string rates;
-      for (std::size_t k = 0; k < spec.gdot.size() && k < 12; ++k)
-        rates += (k ? "," : "") + to_text(spec.gdot[k]);
-      if (spec.gdot.size() > 12) rates += ",...";
+      for (std::size_t k = 0; k < gdot.size() && k < 12; ++k)
+        rates += (k ? "," : "") + to_text(gdot[k]);
+      if (gdot.size() > 12) rates += ",...";
       throw Error("option -strain_for_gdot names gdot " + to_text(g.gdot) +
                   ", which is not one of the sweep's rates (allowed: a value of -gdot " + rates +
                   ")");
@@ -373,7 +376,13 @@ std::vector<PlannedTask> plan_tasks(const SweepSpec& spec) {
       throw Error("option -strain_for_gdot names gdot " + to_text(g.gdot) +
                   " twice (allowed: each gdot once)");
   }
+}
 
+std::vector<PlannedTask> plan_tasks(const SweepSpec& spec) {
+  spec.check();
+  std::map<double, double> strain_of;
+  for (const GdotStrain& g : spec.strain_for_gdot) strain_of.emplace(g.gdot, g.strain);
+  const std::size_t n = spec.task_count();
   std::vector<PlannedTask> tasks;
   tasks.reserve(n);
   for (const double alpha : spec.alpha) {

@@ -2,6 +2,7 @@
 // keys and the Cartesian plan with its validation.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <set>
@@ -326,6 +327,9 @@ TEST(Plan, RefusesEmptyRepeatedAndHugeLists) {
   s = small_spec();
   s.alpha = {1, 1};
   EXPECT_TRUE(contains(error_of([&] { plan_tasks(s); }), "option -alpha: the value 1 appears"));
+  s = small_spec();
+  s.phi = {0.85, std::nan("")};
+  EXPECT_TRUE(contains(error_of([&] { plan_tasks(s); }), "option -phi has a value that is not a"));
   s = small_spec();
   s.alpha.assign(kMaxListValues + 1, 1);
   EXPECT_TRUE(contains(error_of([&] { plan_tasks(s); }), "has 10001 values; allowed at most"));

@@ -50,6 +50,10 @@ struct SweepSpec {
   TaskParams base;
 
   std::size_t task_count() const { return alpha.size() * phi.size() * gdot.size() * seed.size(); }
+  // Refuses empty lists, lists longer than kMaxListValues, repeated or non-finite values, more
+  // than kMaxSweepTasks tasks, and a -strain_for_gdot rate that is not one of the sweep's rates
+  // or whose strain is not > 0. The tasks themselves are checked by plan_tasks.
+  void check() const;
 };
 
 struct PlannedTask {
@@ -69,8 +73,7 @@ inline std::string task_key(const TaskParams& p) {
 
 // Every task of the sweep in Cartesian order (alpha outermost, then phi, then gdot, seed
 // innermost, each list in its written order), each validated (TaskParams::validate and
-// validate_box); an error names the task's key. Also refuses empty lists, repeated values, more
-// than kMaxSweepTasks tasks, and a -strain_for_gdot rate that is not one of the sweep's rates.
+// validate_box); an error names the task's key. Calls spec.check() first.
 std::vector<PlannedTask> plan_tasks(const SweepSpec& spec);
 
 }  // namespace sphero
