@@ -21,8 +21,8 @@ TEST(SpeedProbe, MeasuresChunksQuickly) {
   EXPECT_LE(r.min_ns, r.ns_per_particle_step);
   EXPECT_LE(r.ns_per_particle_step, r.max_ns);
 #ifdef NDEBUG
-  // About 0.2 s on a quiet core of an optimised build (0.3 s with the machine's two cores
-  // overloaded); unoptimised and sanitizer builds are far slower and not held to it.
+  // 0.25 to 0.35 s measured for an optimised build with the machine's two cores busy;
+  // unoptimised and sanitizer builds are far slower and not held to it.
   EXPECT_LT(r.seconds, 2);
 #endif
   EXPECT_LE(r.setup_seconds, r.seconds);

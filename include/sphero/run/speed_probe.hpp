@@ -2,12 +2,13 @@
 // How fast this build steps on this machine: ns per particle-step (wall time of Heun steps,
 // neighbour-list upkeep and the samples that fall in them, divided by N x steps), for cost
 // estimates such as a sweep's dry run. A short representative task (N = 256, alpha = 1,
-// phi = 0.85, gdot = 1e-4: placement and start-up relaxation through TaskRun, a warm-up, then
-// timed chunks of steps) takes well under 2 s. The median of the chunks is the estimate; the
-// fastest and slowest chunk give its spread on this machine at this moment (on a quiet core a few
-// per cent; other work on the machine widens it). Per-step cost grows mildly with density and
-// with the contact count, and N = 256 fits the caches better than the paper's N = 1024 (measured:
-// within about 10% of sphero-bench at N = 1024), so it is an estimate, not a promise.
+// phi = 0.85, gdot = 1e-4: placement and start-up relaxation through TaskRun, 1000 warm-up steps,
+// then 9 timed chunks of 1000 steps) takes about 0.25 s. The median chunk is the estimate, the
+// fastest and slowest chunk show the spread at that moment. Measured on this project's 2-core
+// machine while it was busy with other builds: the slowest chunk of a probe up to 2.5 times the
+// fastest, medians of repeated probes within about 30% of each other, and the probe agreed with
+// sphero-bench at N = 1024 (same alpha, phi) to within that spread. Cost per particle-step also
+// grows mildly with density and contact count, so it is an estimate, not a promise.
 #include <vector>
 
 namespace sphero {
