@@ -13,6 +13,7 @@
 #include "sphero/io/atomic_file.hpp"
 #include "sphero/io/checkpoint.hpp"
 #include "sphero/io/config_text.hpp"
+#include "sphero/io/result_file.hpp"
 #include "sphero/run/config_check.hpp"
 
 namespace sphero {

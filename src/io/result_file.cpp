@@ -8,51 +8,15 @@
 
 #include "sphero/core/error.hpp"
 #include "sphero/io/atomic_file.hpp"
+#include "h5.hpp"
 
 namespace sphero {
 namespace {
 
-// Turns HDF5's negative return codes into an Error that names the file and the operation.
-struct H5Checker {
-  std::string file;
-  hid_t operator()(hid_t id, const char* what) const {
-    if (id < 0) throw Error("result file '" + file + "': HDF5 failed to " + what);
-    return id;
-  }
-};
-
-class Handle {
- public:
-  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
-  ~Handle() {
-    if (id_ >= 0) close_(id_);
-  }
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  operator hid_t() const { return id_; }
-
- private:
-  hid_t id_;
-  herr_t (*close_)(hid_t);
-};
-
-void attr_double(const H5Checker& ck, hid_t obj, const std::string& name, double v) {
-  Handle sp(ck(H5Screate(H5S_SCALAR), "create a dataspace"), H5Sclose);
-  Handle a(ck(H5Acreate2(obj, name.c_str(), H5T_NATIVE_DOUBLE, sp, H5P_DEFAULT, H5P_DEFAULT),
-              ("create attribute " + name).c_str()),
-           H5Aclose);
-  ck(H5Awrite(a, H5T_NATIVE_DOUBLE, &v), ("write attribute " + name).c_str());
-}
-
-void attr_string(const H5Checker& ck, hid_t obj, const std::string& name, const std::string& v) {
-  Handle t(ck(H5Tcopy(H5T_C_S1), "copy a string type"), H5Tclose);
-  ck(H5Tset_size(t, v.size() + 1), "size a string type");
-  Handle sp(ck(H5Screate(H5S_SCALAR), "create a dataspace"), H5Sclose);
-  Handle a(ck(H5Acreate2(obj, name.c_str(), t, sp, H5P_DEFAULT, H5P_DEFAULT),
-              ("create attribute " + name).c_str()),
-           H5Aclose);
-  ck(H5Awrite(a, t, v.c_str()), ("write attribute " + name).c_str());
-}
+using h5::attr_double;
+using h5::attr_string;
+using h5::Handle;
+using H5Checker = h5::Checker;
 
 void dataset_doubles(const H5Checker& ck, hid_t loc, const std::string& name,
                      const std::vector<double>& v) {
@@ -83,10 +47,7 @@ void dataset_strings(const H5Checker& ck, hid_t loc, const std::string& name,
     ck(H5Dwrite(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, p.data()), ("write dataset " + name).c_str());
 }
 
-hid_t make_group(const H5Checker& ck, hid_t loc, const char* name) {
-  return ck(H5Gcreate2(loc, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-            (std::string("create group ") + name).c_str());
-}
+using h5::make_group;
 
 }  // namespace
 
@@ -98,7 +59,7 @@ void write_task_result(const std::string& path, const TaskParams& params, const 
   // AtomicFile like every file of ours. HDF5 itself never writes to the disk here: a write that
   // fails half-way (full disk) would leave an HDF5 file object that cannot be closed, which the
   // library then trips over at exit.
-  const H5Checker ck{path};
+  const H5Checker ck{"result file '" + path + "'"};
   std::string image;
   {
     Handle fapl(ck(H5Pcreate(H5P_FILE_ACCESS), "create a property list"), H5Pclose);
@@ -195,7 +156,7 @@ herr_t collect_attr(hid_t, const char* name, const H5A_info_t*, void* data) {
 
 ArrayMap read_result_group(const std::string& path, const std::string& group) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const H5Checker ck{path};
+  const H5Checker ck{"result file '" + path + "'"};
   Handle f(ck(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "open"), H5Fclose);
   Handle g(ck(H5Gopen2(f, group.c_str(), H5P_DEFAULT), ("open group " + group).c_str()), H5Gclose);
   std::vector<std::string> names;
@@ -219,7 +180,7 @@ ArrayMap read_result_group(const std::string& path, const std::string& group) {
 
 ArrayMap read_result_attributes(const std::string& path, const std::string& group) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const H5Checker ck{path};
+  const H5Checker ck{"result file '" + path + "'"};
   Handle f(ck(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "open"), H5Fclose);
   Handle g(ck(H5Oopen(f, group.c_str(), H5P_DEFAULT), ("open " + group).c_str()), H5Oclose);
   std::vector<std::string> names;
@@ -238,7 +199,7 @@ ArrayMap read_result_attributes(const std::string& path, const std::string& grou
 
 std::vector<std::string> read_result_strings(const std::string& path, const std::string& dataset) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const H5Checker ck{path};
+  const H5Checker ck{"result file '" + path + "'"};
   Handle f(ck(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "open"), H5Fclose);
   Handle d(ck(H5Dopen2(f, dataset.c_str(), H5P_DEFAULT), ("open dataset " + dataset).c_str()),
            H5Dclose);
@@ -258,15 +219,12 @@ std::vector<std::string> read_result_strings(const std::string& path, const std:
 std::string read_result_string_attribute(const std::string& path, const std::string& group,
                                          const std::string& name) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const H5Checker ck{path};
+  const H5Checker ck{"result file '" + path + "'"};
   Handle f(ck(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "open"), H5Fclose);
-  Handle g(ck(H5Oopen(f, group.c_str(), H5P_DEFAULT), ("open " + group).c_str()), H5Oclose);
-  Handle a(ck(H5Aopen(g, name.c_str(), H5P_DEFAULT), ("open attribute " + name).c_str()), H5Aclose);
-  Handle t(ck(H5Aget_type(a), "get a type"), H5Tclose);
-  std::string s(H5Tget_size(t), '\0');
-  ck(H5Aread(a, t, s.data()), ("read attribute " + name).c_str());
-  if (const auto z = s.find('\0'); z != std::string::npos) s.resize(z);
-  return s;
+  Handle g(ck(H5Oopen(f, group.c_str(), H5P_DEFAULT), "open " + group), H5Oclose);
+  if (H5Aexists(g, name.c_str()) <= 0)
+    throw Error(ck.where + ": HDF5 failed to open attribute " + name);
+  return h5::read_attr_string(ck, g, name);
 }
 
 }  // namespace sphero

@@ -16,9 +16,8 @@
 #include "sphero/core/array_map.hpp"
 #include "sphero/core/provenance.hpp"
 #include "sphero/geometry/configuration.hpp"
-#include "sphero/io/result_file.hpp"
 #include "sphero/measure/sampler.hpp"
-#include "sphero/run/summary.hpp"
+#include "sphero/run/task_output.hpp"
 #include "sphero/run/task_params.hpp"
 #include "sphero/run/task_run.hpp"
 
@@ -55,14 +54,6 @@ enum class SessionStatus {
 };
 const char* to_string(SessionStatus s);
 
-// What a finished task produced: the content of its result file (and of its archive slot).
-struct TaskOutput {
-  RunInfo info;
-  SampleSeries series;
-  Summary summary;
-  ArrayMap measurements;
-  Configuration final_config;
-};
 
 struct SessionResult {
   SessionStatus status = SessionStatus::Refused;

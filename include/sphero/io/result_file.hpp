@@ -20,20 +20,11 @@
 #include "sphero/dynamics/initial_state.hpp"
 #include "sphero/measure/sampler.hpp"
 #include "sphero/run/summary.hpp"
+#include "sphero/run/task_output.hpp"
 #include "sphero/run/task_params.hpp"
 
 namespace sphero {
 
-struct RunInfo {
-  long long steps = 0;
-  double strain = 0;
-  long long list_builds = 0;
-  RelaxReport relax;
-  double wall_seconds = 0;
-  long long series_every = 1;
-  std::string status = "finished";
-  std::string earlier_builds;  // other builds that ran parts of the task (-accept_other_build)
-};
 
 void write_task_result(const std::string& path, const TaskParams& params, const Provenance& prov,
                        const RunInfo& info, const SampleSeries& series, const Summary& summary,
