@@ -1,5 +1,6 @@
 # Layers, each a library; the arrows point one way:
 #   sphero_physics (core, geometry, forces, dynamics, measure, stats, run): no MPI, HDF5 or PETSc
+#   sphero_sweep   (the sweep's scheduling policy and its simulation)  -> physics
 #   sphero_io      (checkpoint, text configurations, HDF5 results)  -> physics
 #   sphero_app     (PETSc options, the task program's logic)         -> io, physics
 file(GLOB SPHERO_PHYSICS_SOURCES CONFIGURE_DEPENDS
@@ -22,6 +23,11 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/measure/contact_location.cpp
     PROPERTIES COMPILE_OPTIONS -fno-tree-slp-vectorize)
 endif()
+
+# No MPI, HDF5 or PETSc either: the sweep driver wraps it in MPI.
+file(GLOB SPHERO_SWEEP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sweep/*.cpp)
+add_library(sphero_sweep STATIC ${SPHERO_SWEEP_SOURCES})
+target_link_libraries(sphero_sweep PUBLIC sphero_physics)
 
 file(GLOB SPHERO_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
 add_library(sphero_io STATIC ${SPHERO_IO_SOURCES})

@@ -23,6 +23,7 @@ function(sphero_add_tests dir lib label)
 endfunction()
 
 sphero_add_tests(physics sphero_physics unit)
+sphero_add_tests(sweep sphero_sweep unit)
 sphero_add_tests(io sphero_io unit)
 sphero_add_tests(app sphero_app unit)
 sphero_add_tests(validation sphero_app validation)
