@@ -1,11 +1,12 @@
 // Scheduler: longest-expected-first order, speed refinement from reports, end states, counts,
-// estimates.
+// estimates; and the schedule simulation on the paper's workload within 5 % of the lower bound.
 #include <gtest/gtest.h>
 
 #include <optional>
 #include <vector>
 
 #include "sphero/core/error.hpp"
+#include "sphero/sweep/schedule_simulation.hpp"
 #include "sphero/sweep/scheduler.hpp"
 
 namespace sphero {
@@ -209,6 +210,64 @@ TEST(Scheduler, AnEmptyListIsCompleteAtOnce) {
   EXPECT_FALSE(s.next());
   EXPECT_TRUE(s.complete());
   EXPECT_EQ(s.time_left(8), 0);
+}
+
+TEST(ScheduleSimulation, ThePaperWorkloadFollowsTheSpec) {
+  const std::vector<SimTask> tasks = paper_workload(WorkloadOptions{});
+  std::size_t slowest = 0, big = 0;
+  for (const SimTask& t : tasks) {
+    EXPECT_GT(t.true_ns, 0);
+    if (t.gdot == 1e-7) {
+      ++slowest;
+      EXPECT_TRUE(t.alpha == 0.01 || t.alpha == 0.001);
+      EXPECT_EQ(t.task.steps, 25000000000LL);  // strain 50 / (1e-7 * 0.02)
+    }
+    if (t.task.particles == 2048) {
+      ++big;
+      EXPECT_EQ(t.alpha, 4);
+      EXPECT_EQ(t.gdot, 4e-7);
+    }
+    if (t.gdot == 1e-4) {
+      EXPECT_EQ(t.task.steps, 75000000LL);  // strain 150
+    }
+  }
+  EXPECT_EQ(slowest, 2u * 17 * 2);
+  EXPECT_EQ(big, 17u * 2);
+  // Same seed, same workload.
+  EXPECT_EQ(paper_workload(WorkloadOptions{})[1234].true_ns, tasks[1234].true_ns);
+}
+
+// The paper's sweep, 2006 tasks, fixed seeds: within 5 % of max(total / P, longest) where the
+// bound is the total (P = 1, 16), where the two meet (128) and where the longest task is (256).
+TEST(ScheduleSimulation, LongestFirstIsWithinFivePercentOfTheBound) {
+  const std::vector<SimTask> tasks = paper_workload(WorkloadOptions{});
+  ASSERT_EQ(tasks.size(), 2006u);
+  for (const std::size_t p : std::vector<std::size_t>{1, 16, 128, 256}) {
+    SimOptions o;
+    o.workers = p;
+    const SimResult r = simulate(tasks, o);
+    EXPECT_LE(r.ratio, 1.05) << p << " workers";
+    EXPECT_GE(r.ratio, 1.0) << p << " workers";
+    EXPECT_GT(r.reports, tasks.size());
+  }
+  // What the order buys: a random one misses the bound by far where it is tight.
+  SimOptions o;
+  o.workers = 128;
+  o.order = Scheduler::Order::by_index;
+  EXPECT_GT(simulate(shuffled_indices(tasks, 7), o).ratio, 1.2);
+}
+
+TEST(ScheduleSimulation, JobTimeLimitsInterruptAndResumeEveryTask) {
+  WorkloadOptions w;
+  w.partial = 0.3;
+  const std::vector<SimTask> tasks = paper_workload(w);
+  SimOptions o;
+  o.workers = 128;
+  o.time_limit_s = 7 * 86400;
+  const SimResult r = simulate(tasks, o);
+  EXPECT_GT(r.jobs, 2u);
+  EXPECT_GT(r.interruptions, 100u);
+  EXPECT_LE(r.ratio, 1.05);
 }
 
 }  // namespace
