@@ -1,7 +1,7 @@
 # Layers, each a library; the arrows point one way:
 #   sphero_physics (core, geometry, forces, dynamics, measure, stats, run): no MPI, HDF5 or PETSc
-#   sphero_sweep   (sweep definition: value lists, task keys, plan)  -> physics
-#   sphero_io      (checkpoint, text configurations, HDF5 results)  -> physics
+#   sphero_sweep   (sweep definition, task keys, scheduling policy)  -> physics
+#   sphero_io      (checkpoint, text configurations, HDF5 results, sweep archive; MPI-IO)  -> physics
 #   sphero_app     (PETSc options, the task program's logic)         -> io, sweep, physics
 file(GLOB SPHERO_PHYSICS_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp
@@ -24,6 +24,7 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     PROPERTIES COMPILE_OPTIONS -fno-tree-slp-vectorize)
 endif()
 
+# No MPI, HDF5 or PETSc either: the sweep driver wraps it in MPI.
 file(GLOB SPHERO_SWEEP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sweep/*.cpp)
 add_library(sphero_sweep STATIC ${SPHERO_SWEEP_SOURCES})
 target_link_libraries(sphero_sweep PUBLIC sphero_physics)
