@@ -33,4 +33,7 @@ find_package(Python3 COMPONENTS Interpreter)
 add_library(sphero_hdf5 INTERFACE)
 target_include_directories(sphero_hdf5 SYSTEM INTERFACE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(sphero_hdf5 INTERFACE ${HDF5_LIBRARIES} MPI::MPI_C)
-target_compile_definitions(sphero_hdf5 INTERFACE ${HDF5_DEFINITIONS})
+# The C API of MPI only: the deprecated C++ bindings that mpi.h would pull into C++ code need
+# the MPI C++ library at link time.
+target_compile_definitions(sphero_hdf5 INTERFACE ${HDF5_DEFINITIONS} OMPI_SKIP_MPICXX=1
+  MPICH_SKIP_MPICXX=1)

@@ -29,6 +29,14 @@ class Handle {
   Handle(const Handle&) = delete;
   Handle& operator=(const Handle&) = delete;
   Handle(Handle&& o) noexcept : id_(o.id_), close_(o.close_) { o.id_ = -1; }
+  Handle& operator=(Handle&& o) noexcept {
+    if (this != &o) {
+      if (id_ >= 0) close_(id_);
+      id_ = o.id_, close_ = o.close_;
+      o.id_ = -1;
+    }
+    return *this;
+  }
   operator hid_t() const { return id_; }
   // Closes now and reports the status (a file's close writes its last metadata).
   herr_t close() {

@@ -6,9 +6,10 @@
 #include <cstdio>
 #include <vector>
 
+#include "h5.hpp"
 #include "sphero/core/error.hpp"
 #include "sphero/io/atomic_file.hpp"
-#include "h5.hpp"
+#include "sphero/io/config_text.hpp"
 
 namespace sphero {
 namespace {
@@ -214,6 +215,88 @@ std::vector<std::string> read_result_strings(const std::string& path, const std:
   for (char* c : v) out.emplace_back(c ? c : "");
   H5Dvlen_reclaim(t, sp, H5P_DEFAULT, v.data());
   return out;
+}
+
+namespace {
+herr_t collect_datasets(hid_t, const char* name, const H5O_info_t* info, void* data) {
+  if (info->type == H5O_TYPE_DATASET) static_cast<std::vector<std::string>*>(data)->push_back(name);
+  return 0;
+}
+}  // namespace
+
+TaskResult read_task_result(const std::string& path, const std::string& final_config) {
+  const H5Checker ck{"result file '" + path + "'"};
+  if (read_result_string_attribute(path, "/", "format") != "sphero-task-result")
+    throw Error(ck.where + ": not a sphero task result (format attribute)");
+  TaskResult r;
+  r.params = TaskParams::from_map(read_result_attributes(path, "parameters"));
+  Provenance& b = r.build;
+  b.code_version = read_result_string_attribute(path, "/", "code_version");
+  b.version = read_result_string_attribute(path, "/", "version");
+  b.compiler = read_result_string_attribute(path, "/", "compiler");
+  b.build_type = read_result_string_attribute(path, "/", "build_type");
+  b.build_flags = read_result_string_attribute(path, "/", "build_flags");
+  b.isa = read_result_string_attribute(path, "/", "isa");
+  TaskOutput& o = r.output;
+  const ArrayMap run = read_result_attributes(path, "run");
+  const auto num = [&](const char* k) { return required(run, k, ck.where + " /run")[0]; };
+  o.info.steps = (long long)num("steps");
+  o.info.strain = num("strain");
+  o.info.list_builds = (long long)num("list_builds");
+  o.info.relax.steps = (long long)num("relax_steps");
+  o.info.relax.min_r_over_d = num("relax_min_r_over_d");
+  o.info.relax.reached = num("relax_reached") != 0;
+  o.info.wall_seconds = num("wall_seconds");
+  o.info.series_every = (long long)num("series_every");
+  o.info.status = read_result_string_attribute(path, "run", "status");
+  {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    Handle f(ck(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "open"), H5Fclose);
+    Handle g(ck(H5Gopen2(f, "run", H5P_DEFAULT), "open group run"), H5Gclose);
+    o.info.earlier_builds = h5::read_attr_string(ck, g, "earlier_builds");
+  }
+  const ArrayMap series = read_result_group(path, "series");
+  std::vector<std::string> names = Sampler::columns();
+  o.series = SampleSeries(names);
+  const std::size_t rows = required(series, names[0], ck.where + " /series").size();
+  for (std::size_t k = 0; k < rows; ++k) {
+    std::vector<double> row;
+    for (const std::string& n : names) {
+      const std::vector<double>& c = required(series, n, ck.where + " /series");
+      if (c.size() != rows) throw Error(ck.where + ": series column " + n + " has another length");
+      row.push_back(c[k]);
+    }
+    o.series.append(row);
+  }
+  const std::vector<std::string> av = read_result_strings(path, "averages/name");
+  const ArrayMap table = read_result_group(path, "averages");
+  for (std::size_t k = 0; k < av.size(); ++k) {
+    const auto col = [&](const char* c) {
+      const std::vector<double>& v = required(table, c, ck.where + " /averages");
+      if (v.size() != av.size()) throw Error(ck.where + ": averages/" + c + " has another length");
+      return v[k];
+    };
+    o.summary[av[k]] = {col("value"), col("error"), col("converged") != 0,
+                        (long long)col("samples"), (long long)col("block_size")};
+  }
+  {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    Handle f(ck(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "open"), H5Fclose);
+    Handle g(ck(H5Gopen2(f, "measurements", H5P_DEFAULT), "open group measurements"), H5Gclose);
+    std::vector<std::string> names2;
+    ck(H5Ovisit(g, H5_INDEX_NAME, H5_ITER_INC, collect_datasets, &names2), "list measurements");
+    for (const std::string& n : names2) {
+      Handle d(ck(H5Dopen2(g, n.c_str(), H5P_DEFAULT), "open measurements/" + n), H5Dclose);
+      Handle sp(ck(H5Dget_space(d), "get a dataspace"), H5Sclose);
+      std::vector<double> v(std::size_t(std::max<hssize_t>(0, H5Sget_simple_extent_npoints(sp))));
+      if (!v.empty())
+        ck(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
+           "read measurements/" + n);
+      o.measurements[n] = std::move(v);
+    }
+  }
+  o.final_config = read_configuration(final_config);
+  return r;
 }
 
 std::string read_result_string_attribute(const std::string& path, const std::string& group,

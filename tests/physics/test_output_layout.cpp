@@ -25,7 +25,8 @@ TEST(OutputLayout, IsWhatARealTaskProduces) {
     const OutputLayout layout = output_layout(tiny(alpha));
     OutputLayout real;
     real.series = run.sampler().series().names();
-    for (const auto& kv : summarize(run.sampler().series(), 1e-2)) real.averages.push_back(kv.first);
+    for (const auto& kv : summarize(run.sampler().series(), 1e-2))
+      real.averages.push_back(kv.first);
     ArrayMap m;
     run.sampler().results(m);
     for (const auto& [k, v] : m) real.measurements.emplace_back(k, v.size());

@@ -25,10 +25,19 @@
 
 namespace sphero {
 
-
 void write_task_result(const std::string& path, const TaskParams& params, const Provenance& prov,
                        const RunInfo& info, const SampleSeries& series, const Summary& summary,
                        const ArrayMap& measurements);
+
+// A result file read back whole, with its final configuration (a text file, exact): what the
+// task produced, its options and the build that wrote it. Throws Error naming the file and what
+// is wrong (not a task result, a missing part).
+struct TaskResult {
+  TaskParams params;
+  Provenance build;
+  TaskOutput output;
+};
+TaskResult read_task_result(const std::string& path, const std::string& final_config);
 
 // Reading back (tests, tools): all datasets of a group as arrays of doubles, and the numeric
 // attributes of a group.
