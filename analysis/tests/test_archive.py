@@ -1,0 +1,166 @@
+"""Reading archives and task results, and the messages for files that are not ours."""
+import h5py
+import numpy as np
+import pytest
+
+from sphero_analysis import archive, synthetic
+from sphero_analysis.errors import MixedModelError, NotAnArchiveError
+
+
+def small_archive(path, **kw):
+    tasks = synthetic.grid_tasks([1.0], [0.85, 0.86], [1e-4, 1e-5], [1, 2])
+    tasks["status"][-1] = 4
+    tasks["message"] = [""] * (len(tasks["alpha"]) - 1) + ["crossed spines 3 and 7 at step 12"]
+    truth = {"p": 0.01 + tasks["phi"] * tasks["gdot"], "sigma": 0.002 * np.ones(8)}
+    synthetic.simple_archive(path, tasks, truth, rel_noise=0.01, **kw)
+    return tasks
+
+
+def test_reads_tasks_and_averages(tmp_path):
+    p = str(tmp_path / "a.h5")
+    tasks = small_archive(p)
+    ds = archive.load([p])
+    assert len(ds) == 8
+    assert list(ds.names) == ["p", "sigma"]
+    assert ds.key[0] == "a1_p0.85_g0.0001_s1"
+    np.testing.assert_array_equal(ds.alpha, tasks["alpha"])
+    assert ds.finished.sum() == 7
+    # A failed task carries no values, whatever the file holds; its message is kept.
+    assert np.isnan(ds.value("p")[-1]) and not ds.converged("p")[-1]
+    assert ds.message[-1] == "crossed spines 3 and 7 at step 12"
+    assert np.all(np.isfinite(ds.value("p")[:-1]))
+    assert np.all(np.isnan(ds.value("not/there")))
+    assert "failed" in ds.describe_task(7)
+
+
+def test_not_hdf5(tmp_path):
+    p = tmp_path / "notes.txt"
+    p.write_text("hello")
+    with pytest.raises(NotAnArchiveError, match="not an HDF5 file"):
+        archive.load([str(p)])
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(NotAnArchiveError, match="no such file"):
+        archive.load([str(tmp_path / "nope.h5")])
+
+
+def test_foreign_hdf5(tmp_path):
+    p = str(tmp_path / "other.h5")
+    with h5py.File(p, "w") as f:
+        f["x"] = [1, 2, 3]
+    with pytest.raises(NotAnArchiveError, match="not one of ours: it has no 'format'"):
+        archive.load([p])
+    with h5py.File(p, "a") as f:
+        f.attrs["format"] = "netcdf"
+    with pytest.raises(NotAnArchiveError, match="format attribute 'netcdf'"):
+        archive.load([p])
+
+
+def test_wrong_version(tmp_path):
+    p = str(tmp_path / "a.h5")
+    small_archive(p)
+    with h5py.File(p, "a") as f:
+        f.attrs["format_version"] = 2
+    with pytest.raises(NotAnArchiveError, match="format_version 2.0 is not supported"):
+        archive.load([p])
+
+
+def test_incomplete_archive_names_the_dataset(tmp_path):
+    p = str(tmp_path / "a.h5")
+    small_archive(p)
+    with h5py.File(p, "a") as f:
+        del f["tasks/phi"]
+    with pytest.raises(NotAnArchiveError, match="lacks /tasks/phi"):
+        archive.load([p])
+
+
+def test_shape_mismatch(tmp_path):
+    p = str(tmp_path / "a.h5")
+    small_archive(p)
+    with h5py.File(p, "a") as f:
+        v = f["averages/value"][()]
+        del f["averages/value"]
+        f["averages/value"] = v[:, :1]
+    with pytest.raises(NotAnArchiveError, match=r"/averages/value has shape \(8, 1\)"):
+        archive.load([p])
+
+
+def test_same_archive_twice_is_one_trajectory(tmp_path):
+    p = str(tmp_path / "a.h5")
+    small_archive(p)
+    ds = archive.load([p, p])
+    assert len(ds) == 8
+    assert len(ds.notes) == 8 and "repeats the trajectory" in ds.notes[0]
+
+
+def test_two_archives_extend_each_other(tmp_path):
+    p1, p2 = str(tmp_path / "a.h5"), str(tmp_path / "b.h5")
+    small_archive(p1)
+    tasks = synthetic.grid_tasks([1.0], [0.85], [1e-4], [3])
+    synthetic.simple_archive(p2, tasks, {"p": [0.02], "mu": [0.1]})
+    ds = archive.load([p1, p2])
+    assert len(ds) == 9 and ds.names == ["p", "sigma", "mu"]
+    assert np.isnan(ds.value("mu")[0]) and ds.value("mu")[8] == pytest.approx(0.1)
+    assert ds.source[8] == 1 and ds.row[8] == 0
+
+
+def test_mixed_models_refused(tmp_path):
+    p1, p2 = str(tmp_path / "a.h5"), str(tmp_path / "b.h5")
+    small_archive(p1)
+    small_archive(p2)
+    with h5py.File(p2, "a") as f:
+        f["parameters"].attrs["dt"] = 0.01
+    with pytest.raises(MixedModelError, match="dt = 0.02 in .*a.h5; dt = 0.01 in .*b.h5"):
+        archive.load([p1, p2])
+
+
+def write_task_result(path, alpha=1.0, phi=0.85, gdot=1e-4, seed=5, p=0.0123, conv=1.0):
+    """A task result in the layout of src/io/result_file.cpp (variable-length names, doubles)."""
+    with h5py.File(path, "w") as f:
+        f.attrs["format"] = "sphero-task-result"
+        f.attrs["format_version"] = 1.0
+        f.attrs["code_version"] = "test"
+        g = f.create_group("parameters")
+        for k, v in dict(alpha=alpha, phi=phi, gdot=gdot, seed=seed, N=64, strain=100,
+                         transient=20, dt=0.02, size_ratio=1.4).items():
+            g.attrs[k] = float(v)
+        r = f.create_group("run")
+        for k, v in dict(steps=1000, strain=100, samples=800, list_builds=3, wall_seconds=1.5,
+                         series_every=1).items():
+            r.attrs[k] = float(v)
+        r.attrs["status"] = "finished"
+        a = f.create_group("averages")
+        a.create_dataset("name", data=["p", "mu"], dtype=h5py.string_dtype())
+        a["value"] = [p, 0.1]
+        a["error"] = [0.0001, 0.001]
+        a["converged"] = [conv, 1.0]
+        a["samples"] = [800.0, 800.0]
+        a["block_size"] = [8.0, 8.0]
+        f["measurements/contacts/P_side_all"] = [0.3, 0.01]
+        f["series/strain"] = np.arange(5.0)
+
+
+def test_task_result_input(tmp_path):
+    p1, p2 = str(tmp_path / "a.h5"), str(tmp_path / "r.h5")
+    small_archive(p1)
+    write_task_result(p2, conv=0.0)
+    ds = archive.load([p1, p2])
+    i = ds.find("a1_p0.85_g0.0001_s5")
+    assert ds.value("p")[i] == pytest.approx(0.0123) and not ds.converged("p")[i]
+    assert ds.N[i] == 64
+    np.testing.assert_allclose(ds.measurement("P_side_all", i), [0.3, 0.01])
+    np.testing.assert_allclose(ds.series("strain", i), np.arange(5.0))
+    with pytest.raises(NotAnArchiveError, match="no final configuration beside it"):
+        ds.final_configuration(i)
+
+
+def test_final_configuration_and_series(demo_path):
+    ds = archive.load([demo_path])
+    i = ds.find(ds.key[3])
+    c = ds.final_configuration(i)
+    assert c["x"].shape == (64,) and c["L"] > 0 and -0.5 <= c["gamma"] <= 0.5
+    s = ds.series("strain", i)
+    assert s.size == 14 and np.all(np.isfinite(s))  # NaN padding removed by /series/length
+    with pytest.raises(KeyError, match="no task 'a9_p0.1_g1_s1'"):
+        ds.find("a9_p0.1_g1_s1")
