@@ -67,3 +67,12 @@ def test_bad_colour_choice():
     conf = synthetic.lattice_configuration(4, 0.0, 0.3)
     with pytest.raises(ValueError, match="color_by must be"):
         drawing.draw(conf, color_by="spin")
+
+
+def test_demo_archive_command(tmp_path, capsys):
+    import demo_archive
+
+    out = str(tmp_path / "d.h5")
+    assert demo_archive.main([out, "--alphas", "1", "--seeds", "1", "--N", "16"]) == 0
+    assert "alpha 1: 0.8915" in capsys.readouterr().out
+    assert len(archive.load([out])) == 50
