@@ -79,10 +79,13 @@ class Source:
 
     def names_under(self, group):
         """Dataset names directly under `group` (empty if the group is absent)."""
-        with h5py.File(self.path, "r") as f:
-            if group not in f:
-                return []
-            return sorted(k for k, v in f[group].items() if isinstance(v, h5py.Dataset))
+        key = ("names", group)
+        if key not in self._cache:
+            with h5py.File(self.path, "r") as f:
+                names = [] if group not in f else sorted(
+                    k for k, v in f[group].items() if isinstance(v, h5py.Dataset))
+            self._cache[key] = names
+        return self._cache[key]
 
 
 def _open(path):

@@ -401,8 +401,9 @@ def ptheta_vs_phi(an, alpha):
             continue
         e = an.ds.measurement("theta_edges", an.sp.members[p][0])
         x = np.degrees(0.5 * (e[1:] + e[:-1]))
+        flag = "" if est.converged.all() else " (error not converged)"
         ax[0, 0].errorbar(x, est.value, yerr=np.nan_to_num(est.error), color=cols[k], lw=0.8,
-                          label=pl.fmt_phi(an.sp.phi[p]))
+                          label=pl.fmt_phi(an.sp.phi[p]) + flag)
         drawn = True
     if not drawn:
         raise MissingDataError(f"alpha {alpha:g}: no P_theta at gdot {g:g}")
