@@ -494,9 +494,15 @@ SCALING = [("scaling_scan", scaling_scan_fig), ("scaling_collapse", scaling_coll
 
 
 def _alpha_axis(ax, alphas):
+    """Log axis in alpha; with alpha = 0 present, symlog with 0 and the decades as ticks."""
+    alphas = np.asarray(alphas, dtype=float)
     pos = alphas[alphas > 0]
-    if pos.size:
-        ax.set_xscale("symlog", linthresh=pos.min() / 2 if (alphas == 0).any() else pos.min())
+    if pos.size and (alphas == 0).any():
+        ax.set_xscale("symlog", linthresh=pos.min(), linscale=0.5)
+        lo, hi = int(np.floor(np.log10(pos.min()))), int(np.ceil(np.log10(pos.max())))
+        ax.set_xticks([0.0] + [10.0**k for k in range(lo, hi + 1)])
+    elif pos.size:
+        ax.set_xscale("log")
     ax.set_xlabel(r"asphericity $\alpha$")
 
 
