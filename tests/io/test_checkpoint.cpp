@@ -8,12 +8,14 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <string>
 
 #include "sphero/core/error.hpp"
 #include "sphero/io/atomic_file.hpp"
@@ -269,6 +271,42 @@ TEST_F(DamagedCheckpoint, BadMagicAndVersionAreRefused) {
   EXPECT_NE(msg.find("unsupported format version 2"), std::string::npos) << msg;
   EXPECT_NE(error_of([&] { read_checkpoint(file("nope.chk")); }).find("cannot open"),
             std::string::npos);
+}
+
+// ---- checksum ----
+
+// Published FNV-1a 64 vectors (test_fnv.c of the FNV reference code, fnv1a_64_vector; the first
+// three are also in draft-eastlake-fnv), not values computed here: a wrong offset basis, prime or
+// signed byte would still seal and read back consistently, and only these would catch it.
+TEST(Fnv1a64, PublishedTestVectors) {
+  const struct {
+    std::string bytes;
+    std::uint64_t hash;
+  } vectors[] = {
+      {std::string(""), 0xcbf29ce484222325ULL},
+      {std::string("a"), 0xaf63dc4c8601ec8cULL},
+      {std::string("foobar"), 0x85944171f73967e8ULL},
+      {std::string("\0", 1), 0xaf63bd4c8601b7dfULL},        // a zero byte
+      {std::string("foobar\0", 7), 0x34531ca7168b8f38ULL},  // trailing zero byte
+      {std::string("chongo was here!\n"), 0x46810940eff5f915ULL},
+      {std::string("\xff\x00\x00\x01", 4), 0x6961196491cc682dULL},  // bytes >= 0x80 are
+      {std::string("\x01\x00\x00\xff", 4), 0xad2bb1774799dfe9ULL},  // unsigned
+  };
+  for (const auto& v : vectors)
+    EXPECT_EQ(fnv1a64(v.bytes.data(), v.bytes.size()), v.hash) << '"' << v.bytes << '"';
+}
+
+// The hash of a prefix passed back in continues the hash: what lets a file be hashed piecewise.
+TEST(Fnv1a64, ChainingEqualsHashingTheConcatenation) {
+  const char raw[] = "chongo was here!\n\xff\x00\x7f";  // with a zero and a high byte
+  const std::string s(raw, sizeof raw - 1);
+  const std::uint64_t whole = fnv1a64(s.data(), s.size());
+  for (std::size_t k = 0; k <= s.size(); ++k) {
+    const std::uint64_t head = fnv1a64(s.data(), k);
+    EXPECT_EQ(fnv1a64(s.data() + k, s.size() - k, head), whole) << k;
+  }
+  EXPECT_EQ(fnv1a64("bar", 3, fnv1a64("foo", 3)), 0x85944171f73967e8ULL);  // "foobar"
+  EXPECT_EQ(fnv1a64("", 0, 0x1234ULL), 0x1234ULL);                         // no bytes: h unchanged
 }
 
 // Rewrites the payload of a checkpoint entry by entry, following the documented layout, and
