@@ -2,9 +2,12 @@
 // N = 1024, dt = 0.02, gdot = 1e-4, after the start-up relaxation and a warm-up, for the fast
 // kernel and for the reference kernel on the same state (the speed-up is reported in the same run),
 // and the cost of the full measurement suite every 100 steps relative to the same steps without.
+// With --blocking, instead: the time of blocking_analysis on 10^6 correlated samples.
 //
-//   sphero-bench [--steps S] [--warmup W] [--N N] [--case alpha:phi ...]
+//   sphero-bench [--steps S] [--warmup W] [--N N] [--case alpha:phi ...] | --blocking | --help
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -13,9 +16,11 @@
 
 #include "sphero/build_info.hpp"
 #include "sphero/core/provenance.hpp"
+#include "sphero/core/random.hpp"
 #include "sphero/dynamics/heun_integrator.hpp"
 #include "sphero/dynamics/initial_state.hpp"
 #include "sphero/measure/sampler.hpp"
+#include "sphero/stats/block_average.hpp"
 
 using namespace sphero;
 
@@ -33,15 +38,66 @@ double time_steps(HeunIntegrator& integ, long long steps, StepObserver* obs = nu
   return std::chrono::duration<double>(t1 - t0).count();
 }
 
+constexpr char kUsage[] =
+    "usage: sphero-bench [--steps S] [--warmup W] [--N N] [--case alpha:phi ...]\n"
+    "       sphero-bench --blocking\n"
+    "\n"
+    "Integrator (default): Heun steps per second and ns per particle-step for each case, fast and\n"
+    "reference kernels on the same state, and the extra cost of the measurement suite every 100\n"
+    "steps.\n"
+    "  --steps S        timed steps per case (default 20000; the reference kernel runs S/4)\n"
+    "  --warmup W       steps after the start-up relaxation before timing (default 5000)\n"
+    "  --N N            particles (default 1024)\n"
+    "  --case alpha:phi a case to run, repeatable (default 0:0.84 0.01:0.845 1:0.88 4:0.905)\n"
+    "\n"
+    "  --blocking       only time blocking_analysis (the error of a run's series) on 10^6\n"
+    "                   samples of a unit-variance AR(1) series with rho = 0.9: best and median\n"
+    "                   wall-clock ms of 21 calls\n"
+    "  --help           this text\n";
+
+// Blocking analysis of 10^6 samples: the cost of each series' error in a run's summary.
+int bench_blocking() {
+  const std::size_t n = 1000000;
+  const double rho = 0.9, c = std::sqrt(1 - rho * rho);
+  Random rng(7);
+  std::vector<double> x(n);
+  double v = 0;
+  for (double& xi : x) {
+    v = rho * v + c * std::sqrt(3.0) * rng.uniform(-1, 1);  // unit-variance noise
+    xi = v;
+  }
+  const int runs = 21;
+  std::vector<double> ms;
+  BlockingResult b;
+  for (int r = 0; r < runs; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    b = blocking_analysis(x);
+    const auto t1 = std::chrono::steady_clock::now();
+    ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+  }
+  std::sort(ms.begin(), ms.end());
+  std::printf("# blocking_analysis of %zu samples, AR(1) rho = %g, %d calls\n", n, rho, runs);
+  std::printf("%10s %10s %6s %10s %10s\n", "best ms", "median ms", "level", "tau_int", "converged");
+  std::printf("%10.2f %10.2f %6zu %10.2f %10s\n", ms.front(), ms[ms.size() / 2], b.level, b.tau_int,
+              b.converged ? "yes" : "no");
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   long long steps = 20000, warmup = 5000;
   std::size_t N = 1024;
   std::vector<Case> cases;
+  bool blocking = false;
   for (int a = 1; a < argc; ++a) {
     const std::string k = argv[a];
-    if (k == "--steps" && a + 1 < argc)
+    if (k == "--help" || k == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    } else if (k == "--blocking")
+      blocking = true;
+    else if (k == "--steps" && a + 1 < argc)
       steps = std::atoll(argv[++a]);
     else if (k == "--warmup" && a + 1 < argc)
       warmup = std::atoll(argv[++a]);
@@ -55,14 +111,15 @@ int main(int argc, char** argv) {
       }
       cases.push_back(c);
     } else {
-      std::fprintf(stderr, "usage: sphero-bench [--steps S] [--warmup W] [--N N] [--case a:phi]\n");
+      std::fputs(kUsage, stderr);
       return 2;
     }
   }
-  if (cases.empty()) cases = {{0.0, 0.84}, {0.01, 0.845}, {1.0, 0.88}, {4.0, 0.905}};
-
   std::printf("# sphero-bench %s (%s), %s\n", SPHERO_GIT_VERSION, provenance_isa().c_str(),
               SPHERO_BUILD_FLAGS);
+  if (blocking) return bench_blocking();
+  if (cases.empty()) cases = {{0.0, 0.84}, {0.01, 0.845}, {1.0, 0.88}, {4.0, 0.905}};
+
   std::printf("# N = %zu, dt = 0.02, gdot = 1e-4, %lld timed steps after %lld warm-up steps\n", N,
               steps, warmup);
   std::printf("%6s %6s %9s %12s %12s %12s %9s %9s %12s %10s\n", "alpha", "phi", "pairs/N",
