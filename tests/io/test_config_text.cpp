@@ -8,9 +8,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <sstream>
 
+#include "rng.hpp"
 #include "sphero/core/error.hpp"
 #include "sphero/dynamics/equations_of_motion.hpp"
 #include "sphero/forces/contact.hpp"
@@ -41,12 +41,11 @@ bool same_bits(double a, double b) {
 Configuration random_configuration(std::size_t n, double alpha, double phi, double gamma) {
   Configuration c = make_bidisperse(n, alpha, phi, 1.4);
   c.box.gamma = gamma;
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> u(0, 1);
+  test::Rng rng(7);
   for (std::size_t i = 0; i < n; ++i) {
-    c.x[i] = c.box.L * u(rng);
-    c.y[i] = c.box.L * (u(rng) - 0.5);
-    c.set_angle(i, 40 * (u(rng) - 0.5));
+    c.x[i] = c.box.L * rng.uniform();
+    c.y[i] = c.box.L * (rng.uniform() - 0.5);
+    c.set_angle(i, 40 * (rng.uniform() - 0.5));
   }
   c.wrap_all();
   return c;

@@ -5,7 +5,6 @@
 #include <cstdint>
 #include <iostream>
 #include <limits>
-#include <random>
 #include <stdexcept>
 #include <vector>
 
@@ -32,7 +31,7 @@ struct ReplicaCounts {
 
 ReplicaCounts run_ar1_replicas(std::size_t n, double rho, int replicas, double tolerance,
                                std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
+  test::Rng rng(seed);
   const double exact = std::sqrt(ar1_mean_variance(n, rho));
   ReplicaCounts counts;
   for (int r = 0; r < replicas; ++r) {
@@ -67,9 +66,9 @@ TEST(BlockAverage, StochasticAR1Rho095NonPowerOfTwoWithin15PercentOfExact) {
 
 // n = 256 with tau_int ~ 100 spans about one correlation time: rule (c) asks for blocks of ~1600
 // samples, and the levels that still have >= 32 blocks (blocks <= 8) are strongly correlated.
-// The flag must stay false; allowing 2/100 covers a freak replica (none in 1000 tried).
+// The flag must stay false; allowing 2/100 covers a freak replica (none in 20000 tried).
 TEST(BlockAverage, StochasticShortSeriesIsNotConverged) {
-  std::mt19937_64 rng(99);
+  test::Rng rng(99);
   int converged = 0;
   for (int r = 0; r < 100; ++r) {
     if (blocking_analysis(ar1(256, 0.99, rng)).converged) ++converged;
@@ -79,11 +78,10 @@ TEST(BlockAverage, StochasticShortSeriesIsNotConverged) {
 }
 
 TEST(BlockAverage, UncorrelatedLevelZeroIsNaiveError) {
-  std::mt19937_64 rng(5);
-  std::normal_distribution<double> gauss(1.0, 2.0);
+  test::Rng rng(5);
   const std::size_t n = std::size_t{1} << 16;
   std::vector<double> x(n);
-  for (double& v : x) v = gauss(rng);
+  for (double& v : x) v = rng.normal(1.0, 2.0);
   const double mean = test::sample_mean(x);
   const double naive = std::sqrt(test::sample_variance(x) / static_cast<double>(n));
 
@@ -98,7 +96,7 @@ TEST(BlockAverage, UncorrelatedLevelZeroIsNaiveError) {
 
 // Each level against a direct computation from the definition on the truncated series.
 TEST(BlockAverage, LevelsMatchDirectBlockMeans) {
-  std::mt19937_64 rng(11);
+  test::Rng rng(11);
   const std::size_t n = 1000;
   const std::vector<double> x = ar1(n, 0.7, rng);
   const BlockingResult b = blocking_analysis(x);
@@ -146,7 +144,7 @@ TEST(BlockAverage, ConstantSeriesHasZeroError) {
 }
 
 TEST(BlockAverage, LargeOffsetDoesNotChangeError) {
-  std::mt19937_64 rng(3);
+  test::Rng rng(3);
   std::vector<double> x = ar1(1 << 14, 0.5, rng);
   const BlockingResult plain = blocking_analysis(x);
   for (double& v : x) v += 1e9;
@@ -198,7 +196,7 @@ TEST(BlockAverage, NonFiniteSamplesGiveNaN) {
 }
 
 TEST(BlockAverage, PointerAndVectorAgreeAndBadArgumentsThrow) {
-  std::mt19937_64 rng(8);
+  test::Rng rng(8);
   const std::vector<double> x = ar1(5000, 0.8, rng);
   const BlockingResult a = blocking_analysis(x);
   const BlockingResult b = blocking_analysis(x.data(), x.size());
@@ -211,7 +209,7 @@ TEST(BlockAverage, PointerAndVectorAgreeAndBadArgumentsThrow) {
 }
 
 TEST(BlockAverage, MinBlocksControlsConvergedFlag) {
-  std::mt19937_64 rng(21);
+  test::Rng rng(21);
   const std::vector<double> x = ar1(4096, 0.0, rng);
   BlockingOptions opts;
   opts.min_blocks = 8192;  // more blocks than samples: never converged

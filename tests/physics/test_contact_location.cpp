@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
-#include <random>
 #include <vector>
 
 #include "random_configs.hpp"
@@ -111,13 +110,15 @@ TEST(ContactLocation, UniformPerUnitLengthGivesOneInEveryBin) {
 TEST(ContactLocation, IntegralOfPOverThePerimeterIsOneForAnyInput) {
   const LocationBins bins(2.0, 10, 7);
   ContactLocationHistogram h(bins, 4);
-  std::mt19937_64 rng(3);
-  std::uniform_real_distribution<double> u(0, 1);
+  test::Rng rng(3);
   for (int s = 0; s < 10; ++s) {
     h.begin_sample(s);
-    for (int k = 0; k < 50; ++k)
-      h.add_point(std::pow(u(rng), 3) * bins.half_perimeter(), 1 + u(rng), 1);
-    h.add_stretch(bins.flat_begin() + u(rng), bins.flat_begin() + 3 * u(rng), 2.5, 1);
+    for (int k = 0; k < 50; ++k) {
+      const double l = std::pow(rng.uniform(), 3) * bins.half_perimeter(), w = 1 + rng.uniform();
+      h.add_point(l, w, 1);
+    }
+    const double lo = bins.flat_begin() + rng.uniform(), hi = bins.flat_begin() + 3 * rng.uniform();
+    h.add_stretch(lo, hi, 2.5, 1);
   }
   const LocationResult r = h.result();
   double integral = 0;
@@ -198,14 +199,14 @@ TEST(ContactLocation, StretchMeanOfExpImVarthetaIsExact) {
 TEST(ContactLocation, StretchMeanOfExp2iVarthetaMatchesTheClosedFormInLongDouble) {
   // <exp(2 i vartheta)> over u in [a, b] is 1 + 2i D_1/(b - a), D_1 = (1/2) ln((1 + b^2)/(1 + a^2))
   // + i atan2(b - a, 1 + ab), here in long double, for long, short and tiny stretches.
-  std::mt19937_64 rng(41);
-  std::uniform_real_distribution<double> u(0, 1);
+  test::Rng rng(41);
   double worst = 0;
   for (const double alpha : {0.3, 1.0, 4.0}) {
     const LocationBins bins(alpha, 4, 4);
     for (int k = 0; k < 20000; ++k) {
-      const double lo = bins.flat_begin() + 2 * alpha * u(rng);
-      const double len = (k % 3 == 0 ? std::pow(10.0, -12 * u(rng)) : 1.0) * 2 * alpha * u(rng);
+      const double lo = bins.flat_begin() + 2 * alpha * rng.uniform();
+      const double scale = k % 3 == 0 ? std::pow(10.0, -12 * rng.uniform()) : 1.0;
+      const double len = scale * 2 * alpha * rng.uniform();
       const double hi = std::min(lo + len, bins.flat_end());
       if (!(hi > lo)) continue;
       const long double a = alpha - (hi - kHalfPi), b = alpha - (lo - kHalfPi);
@@ -223,13 +224,13 @@ TEST(ContactLocation, StretchMeanOfExp2iVarthetaMatchesTheClosedFormInLongDouble
 TEST(ContactLocation, StretchesAddedTogetherGiveTheBitsOfStretchesAddedOneByOne) {
   const LocationBins bins(2.0, 5, 7);
   LocationSample together(bins), one_by_one(bins);
-  std::mt19937_64 rng(43);
-  std::uniform_real_distribution<double> u(-0.5, 4.5);  // beyond the flat side [pi/2, pi/2 + 4]
+  test::Rng rng(43);
+  const auto u = [&] { return rng.uniform(-0.5, 4.5); };  // beyond the flat side [pi/2, pi/2 + 4]
   std::vector<double> lo, hi, f;
   for (int k = 0; k < 500; ++k) {
-    const double a = bins.flat_begin() + u(rng);
-    const double b = k % 7 == 0 ? a : bins.flat_begin() + u(rng);  // points, reversed stretches
-    lo.push_back(a), hi.push_back(b), f.push_back(0.5 + u(rng));
+    const double a = bins.flat_begin() + u();
+    const double b = k % 7 == 0 ? a : bins.flat_begin() + u();  // points, reversed stretches
+    lo.push_back(a), hi.push_back(b), f.push_back(0.5 + u());
     one_by_one.add_stretch(a, b, 1.0, f.back());
   }
   together.add_stretches(lo.size(), lo.data(), hi.data(), f.data(), 1.0);
@@ -283,12 +284,11 @@ TEST(ContactLocation, StatisticalIsotropicContactsAreFlatByChiSquaredWithBlockEr
   const LocationBins bins(1.0, 20, 20);
   const std::size_t nb = bins.size();
   ContactLocationHistogram h(bins, 10);
-  std::mt19937_64 rng(2024);
-  std::uniform_real_distribution<double> u(0, bins.half_perimeter());
+  test::Rng rng(2024);
   const int samples = 1000, per = 200;
   for (int s = 0; s < samples; ++s) {
     h.begin_sample(s);
-    for (int k = 0; k < per; ++k) h.add_point(u(rng), 1.0, 1.0);
+    for (int k = 0; k < per; ++k) h.add_point(rng.uniform(0, bins.half_perimeter()), 1.0, 1.0);
   }
   const LocationResult r = h.result();
   ASSERT_EQ(r.blocks, 100u);
@@ -340,13 +340,16 @@ TEST(ContactLocation, DiskHistogramIsUndefinedButCounts) {
 TEST(ContactLocation, BlocksFollowTheSampleNumberAndSaveLoadIsExact) {
   const LocationBins bins(0.5, 5, 3);
   ContactLocationHistogram a(bins, 3);
-  std::mt19937_64 rng(9);
-  std::uniform_real_distribution<double> u(0, 1);
-  const auto fill = [&](ContactLocationHistogram& h, int s, std::mt19937_64& g) {
-    std::uniform_real_distribution<double> v(0, 1);
+  test::Rng rng(9);
+  const auto fill = [&](ContactLocationHistogram& h, int s, test::Rng& g) {
     h.begin_sample(s);
-    for (int k = 0; k < 20; ++k) h.add_point(v(g) * bins.half_perimeter(), 1.0, v(g));
-    h.add_stretch(bins.flat_begin() + 0.1 * v(g), bins.flat_end() - 0.1 * v(g), 1.0, v(g));
+    for (int k = 0; k < 20; ++k) {
+      const double l = g.uniform() * bins.half_perimeter();
+      h.add_point(l, 1.0, g.uniform());
+    }
+    const double lo = bins.flat_begin() + 0.1 * g.uniform(),
+                 hi = bins.flat_end() - 0.1 * g.uniform();
+    h.add_stretch(lo, hi, 1.0, g.uniform());
   };
   for (int s = 0; s < 7; ++s) fill(a, s, rng);
   EXPECT_EQ(a.result().blocks, 2u);  // 0-2, 3-5 complete; 6 open
@@ -355,7 +358,7 @@ TEST(ContactLocation, BlocksFollowTheSampleNumberAndSaveLoadIsExact) {
   a.save(saved, "loc/");
   ContactLocationHistogram b(bins, 3);
   b.load(saved, "loc/");
-  std::mt19937_64 rng_b = rng;
+  test::Rng rng_b = rng;
   for (int s = 7; s < 12; ++s) fill(a, s, rng), fill(b, s, rng_b);
   ArrayMap sa, sb;
   a.save(sa, "");
@@ -369,7 +372,6 @@ TEST(ContactLocation, BlocksFollowTheSampleNumberAndSaveLoadIsExact) {
   ContactLocationHistogram other(LocationBins(0.5, 5, 4), 3);
   EXPECT_THROW(other.load(saved, "loc/"), Error);
   EXPECT_THROW(ContactLocationHistogram(bins, 1).add_point(0.1, 1, 1), Error);  // no sample
-  (void)u;
 }
 
 TEST(ContactLocation, TwoSampleSumsAddUpToTheContactsAddedOneByOne) {
@@ -378,8 +380,8 @@ TEST(ContactLocation, TwoSampleSumsAddUpToTheContactsAddedOneByOne) {
   const LocationBins bins(2.0, 6, 5);
   ContactLocationHistogram split(bins, 2), single(bins, 2);
   LocationSample a(bins), b(bins);
-  std::mt19937_64 rng(31);
-  std::uniform_real_distribution<double> u(0, 1);
+  test::Rng rng(31);
+  const auto u = [&] { return rng.uniform(); };
   for (int s = 0; s < 6; ++s) {
     a.clear();
     b.clear();
@@ -387,16 +389,16 @@ TEST(ContactLocation, TwoSampleSumsAddUpToTheContactsAddedOneByOne) {
     double weight = 0, flat = 0;
     std::complex<double> z2 = 0;
     for (int k = 0; k < 40; ++k) {
-      LocationSample& into = u(rng) < 0.3 ? b : a;
-      const double w = 0.5 + u(rng), f = u(rng);
-      if (u(rng) < 0.4) {
-        const double lo = bins.flat_begin() + 3 * u(rng), hi = lo + u(rng);
+      LocationSample& into = u() < 0.3 ? b : a;
+      const double w = 0.5 + u(), f = u();
+      if (u() < 0.4) {
+        const double lo = bins.flat_begin() + 3 * u(), hi = lo + u();
         into.add_stretch(lo, hi, w, f);
         single.add_stretch(lo, hi, w, f);
         flat += w;
         z2 += w * flat_mean_exp(2, lo, std::min(hi, bins.flat_end()), bins.alpha());
       } else {
-        const double l = u(rng) * bins.half_perimeter(), v = angle_from_arc(l, bins.alpha());
+        const double l = u() * bins.half_perimeter(), v = angle_from_arc(l, bins.alpha());
         into.add_point(l, std::polar(1.0, 2 * v), w, f);
         single.add_point(l, w, f);
         if (l >= bins.flat_begin() && l < bins.flat_end()) flat += w;

@@ -4,7 +4,6 @@
 #include <cstddef>
 #include <iostream>
 #include <limits>
-#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -30,7 +29,7 @@ double ratio(const std::vector<double>& m) {
 TEST(Jackknife, StochasticRatioErrorMatchesReplicaSpread) {
   const std::size_t n = std::size_t{1} << 16;
   const int replicas = 200;
-  std::mt19937_64 rng(4242);
+  test::Rng rng(4242);
   double sum_r = 0.0;
   double sum_r2 = 0.0;
   double sum_err2 = 0.0;
@@ -66,7 +65,7 @@ TEST(Jackknife, StochasticRatioErrorMatchesReplicaSpread) {
 // (N-1)/N factor would be off by 1/(2N), far above the tolerance, for every N here.
 TEST(Jackknife, LinearFunctionEqualsBlockingError) {
   const std::size_t n = std::size_t{1} << 14;
-  std::mt19937_64 rng(17);
+  test::Rng rng(17);
   const std::vector<double> a = ar1(n, 0.8, rng);
   const std::vector<double> b = ar1(n, 0.3, rng);
   std::vector<double> c(n);
@@ -87,11 +86,10 @@ TEST(Jackknife, LinearFunctionEqualsBlockingError) {
 // Block size 1, f = mean^2: the bias-corrected jackknife estimate is exactly
 // xbar^2 - s^2 / n (s^2 the unbiased sample variance), the unbiased estimator of mu^2.
 TEST(Jackknife, BiasCorrectedSquareIsUnbiasedEstimator) {
-  std::mt19937_64 rng(23);
-  std::normal_distribution<double> gauss(0.7, 1.3);
+  test::Rng rng(23);
   const std::size_t n = 500;
   std::vector<double> x(n);
-  for (double& v : x) v = gauss(rng);
+  for (double& v : x) v = rng.normal(0.7, 1.3);
   const double mean = test::sample_mean(x), s2 = test::sample_variance(x);
 
   const JackknifeResult jk =
@@ -146,7 +144,7 @@ TEST(Jackknife, UnequalBlocksFollowTheDefinition) {
 }
 
 TEST(Jackknife, MultiOutputMatchesScalarCalls) {
-  std::mt19937_64 rng(31);
+  test::Rng rng(31);
   const std::size_t n = 20000;
   std::vector<double> a = ar1(n, 0.9, rng);
   std::vector<double> b = ar1(n, 0.5, rng);
@@ -181,7 +179,7 @@ TEST(Jackknife, MultiOutputMatchesScalarCalls) {
 }
 
 TEST(Jackknife, ChooseBlockSizeTakesTheLongestPlateau) {
-  std::mt19937_64 rng(57);
+  test::Rng rng(57);
   const std::size_t n = std::size_t{1} << 17;
   const std::vector<double> fast = ar1(n, 0.5, rng);
   const std::vector<double> slow = ar1(n, 0.97, rng);

@@ -1,9 +1,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
 #include <vector>
 
+#include "rng.hpp"
 #include "sphero/core/error.hpp"
 #include "sphero/geometry/shape.hpp"
 #include "sphero/measure/orientation.hpp"
@@ -27,11 +27,11 @@ TEST(Orientation, StatisticalJefferyAnglesGiveTheIsolatedOrderAndDensity) {
   ASSERT_GT(e, 0.5);
   const int bins = 36, samples = 4000, per = 50;
   OrientationHistogram h(bins, 40);
-  std::mt19937_64 rng(42);
-  std::uniform_real_distribution<double> u(0, kPi);
+  test::Rng rng(42);
   for (int s = 0; s < samples; ++s) {
     h.begin_sample(s);
-    for (int k = 0; k < per; ++k) h.add_angle(jeffery_angle(e, u(rng)) + kPi * (k % 3));
+    for (int k = 0; k < per; ++k)
+      h.add_angle(jeffery_angle(e, rng.uniform(0, kPi)) + kPi * (k % 3));
   }
   const OrientationResult r = h.result();
   ASSERT_EQ(r.blocks, 100u);
@@ -105,13 +105,12 @@ TEST(Orientation, DirectorAtTheFoldHasASmallError) {
 
 TEST(Orientation, UnitVectorsAndAnglesAgree) {
   OrientationHistogram a(12, 2), b(12, 2);
-  std::mt19937_64 rng(3);
-  std::uniform_real_distribution<double> u(-10, 10);
+  test::Rng rng(3);
   for (int s = 0; s < 5; ++s) {
     a.begin_sample(s);
     b.begin_sample(s);
     for (int k = 0; k < 30; ++k) {
-      const double t = u(rng);
+      const double t = rng.uniform(-10, 10);
       a.add_angle(t);
       b.add(std::cos(t), std::sin(t));
     }
@@ -124,22 +123,21 @@ TEST(Orientation, UnitVectorsAndAnglesAgree) {
 
 TEST(Orientation, SaveLoadIsExactAndRefusesAnotherBinning) {
   OrientationHistogram a(10, 3);
-  std::mt19937_64 rng(8);
-  std::uniform_real_distribution<double> u(0, kPi);
+  test::Rng rng(8);
   for (int s = 0; s < 7; ++s) {
     a.begin_sample(s);
-    for (int k = 0; k < 10; ++k) a.add_angle(u(rng));
+    for (int k = 0; k < 10; ++k) a.add_angle(rng.uniform(0, kPi));
   }
   ArrayMap saved;
   a.save(saved, "o/");
   OrientationHistogram b(10, 3);
   b.load(saved, "o/");
-  std::mt19937_64 rng_b = rng;
-  std::uniform_real_distribution<double> ub(0, kPi);
+  test::Rng rng_b = rng;
   for (int s = 7; s < 13; ++s) {
     a.begin_sample(s);
     b.begin_sample(s);
-    for (int k = 0; k < 10; ++k) a.add_angle(u(rng)), b.add_angle(ub(rng_b));
+    for (int k = 0; k < 10; ++k)
+      a.add_angle(rng.uniform(0, kPi)), b.add_angle(rng_b.uniform(0, kPi));
   }
   ArrayMap sa, sb;
   a.save(sa, "");

@@ -2,7 +2,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
 
 #include "ar1.hpp"
 #include "sample_stats.hpp"
@@ -16,7 +15,7 @@ namespace sphero {
 namespace {
 
 // A series with every column: stress components AR(1) noise around fixed means, the rest noise.
-SampleSeries synthetic(std::size_t n, std::mt19937_64& rng, double nan_every = 0) {
+SampleSeries synthetic(std::size_t n, test::Rng& rng, double nan_every = 0) {
   SampleSeries s(Sampler::columns());
   const std::vector<std::string>& names = s.names();
   std::vector<std::vector<double>> cols(names.size());
@@ -45,7 +44,7 @@ SampleSeries synthetic(std::size_t n, std::mt19937_64& rng, double nan_every = 0
 }
 
 TEST(Summary, MeansAndRheologyComeFromTheAveragedTensor) {
-  std::mt19937_64 rng(11);
+  test::Rng rng(11);
   const std::size_t n = 1 << 15;
   const SampleSeries s = synthetic(n, rng);
   const double gdot = 1e-3;
@@ -94,7 +93,7 @@ TEST(Summary, MeansAndRheologyComeFromTheAveragedTensor) {
 }
 
 TEST(Summary, UndefinedSamplesAreLeftOutAndCounted) {
-  std::mt19937_64 rng(12);
+  test::Rng rng(12);
   const std::size_t n = 4096;
   const SampleSeries s = synthetic(n, rng, 4);  // every 4th min_r_over_d is NaN
   const Estimate e = summarize(s, 1e-3).at("mean/min_r_over_d");
@@ -110,7 +109,7 @@ TEST(Summary, UndefinedSamplesAreLeftOutAndCounted) {
 // its jackknife error stays that of the fluctuating principal direction. With the mean direction
 // at the 0/180 fold (phi = 0 below) the replicas fall on both sides of it.
 TEST(Summary, StochasticThetaMinusErrorDoesNotDependOnWhereTheAngleFolds) {
-  std::mt19937_64 rng(17);
+  test::Rng rng(17);
   const std::size_t n = 1 << 14;
   const std::vector<double> a = test::ar1(n, 0.8, rng), b = test::ar1(n, 0.8, rng);
   std::vector<double> c = test::ar1(n, 0.8, rng);
@@ -155,7 +154,7 @@ TEST(Summary, StochasticThetaMinusErrorDoesNotDependOnWhereTheAngleFolds) {
 TEST(Summary, StochasticDirectorIsThatOfTheAveragedOrderTensorEvenAtItsFold) {
   // Rods along y, their director fluctuating by ~1 deg about 90 deg, i.e. on the fold of
   // [-90, 90): the per-sample directors jump between -90 and +90 and their plain mean is ~0.
-  std::mt19937_64 rng(23);
+  test::Rng rng(23);
   const std::size_t n = 1 << 14;
   std::vector<double> noise = test::ar1(n, 0.8, rng);
   const double m = test::sample_mean(noise);
@@ -182,7 +181,7 @@ TEST(Summary, StochasticDirectorIsThatOfTheAveragedOrderTensorEvenAtItsFold) {
 }
 
 TEST(Summary, TooShortARunIsFlaggedNotConverged) {
-  std::mt19937_64 rng(13);
+  test::Rng rng(13);
   const Summary sum = summarize(synthetic(64, rng), 1e-3);
   EXPECT_FALSE(sum.at("p").converged);
   EXPECT_FALSE(sum.at("mean/energy").converged);

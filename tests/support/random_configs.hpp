@@ -1,7 +1,7 @@
 #pragma once
-// Test support: portable random numbers with fixed seeds, an independent (deliberately naive)
-// implementation of 2D segment geometry to check the code under test against, and generators of
-// random spine pairs and random configurations.
+// Test support: an independent (deliberately naive) implementation of 2D segment geometry to
+// check the code under test against, and generators of random spine pairs and random
+// configurations from the portable Rng of rng.hpp.
 //
 // Nothing here calls the geometry code under test (closest_points, overlap_on_i,
 // Box::nearest_image): the checks would otherwise compare the code with itself.
@@ -9,30 +9,14 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <random>
 #include <utility>
 #include <vector>
 
+#include "rng.hpp"
 #include "sphero/geometry/configuration.hpp"
 #include "sphero/geometry/spine_geometry.hpp"
 
 namespace sphero::test {
-
-// Uniform deviates that are the same on every standard library: the output of mt19937_64 is fixed
-// by the standard, std::uniform_real_distribution is not.
-class Rng {
- public:
-  explicit Rng(std::uint64_t seed) : g_(seed) {}
-  double uniform() { return static_cast<double>(g_() >> 11) * 0x1.0p-53; }  // [0, 1)
-  double uniform(double a, double b) { return a + (b - a) * uniform(); }
-  bool chance(double p) { return uniform() < p; }
-  std::size_t index(std::size_t n) { return static_cast<std::size_t>(g_() % n); }
-  // Strain coordinate in (-1/2, 1/2].
-  double gamma() { return 0.5 - uniform(); }
-
- private:
-  std::mt19937_64 g_;
-};
 
 struct Vec {
   double x = 0, y = 0;
