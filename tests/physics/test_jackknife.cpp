@@ -26,6 +26,10 @@ double ratio(const std::vector<double>& m) {
 // Why 20% is a safe bound: the replica spread of 200 replicas is known to 1/sqrt(2*199) = 5%, the
 // RMS jackknife error to well under 1%, and the chosen blocks (256 samples, ~27 tau_int) leave it
 // ~2% low, so 20% is about 4 standard deviations.
+// Why up to 4 unconverged block choices: the choice fails in about 1 replica in 1400 (20 in 28000
+// tried: false alarms of the M test, block_average.hpp, push a series to too few blocks), so 200
+// replicas have 0.14 on average (0.2 at the upper 95% limit): 5 or more with a probability below
+// 3e-6, while all 200 converge in only ~85% of seeds.
 TEST(Jackknife, StochasticRatioErrorMatchesReplicaSpread) {
   const std::size_t n = std::size_t{1} << 16;
   const int replicas = 200;
@@ -57,7 +61,7 @@ TEST(Jackknife, StochasticRatioErrorMatchesReplicaSpread) {
             << " (ratio " << rms_err / spread << "), " << converged << "/" << replicas
             << " block choices converged\n";
   EXPECT_NEAR(rms_err / spread, 1.0, 0.2);
-  EXPECT_EQ(converged, replicas);
+  EXPECT_GE(converged, replicas - 4);
   EXPECT_NEAR(mean_r, 5.0 / 3.0, 5.0 * spread);
 }
 
@@ -178,6 +182,9 @@ TEST(Jackknife, MultiOutputMatchesScalarCalls) {
   EXPECT_EQ(by_count.error, multi.error);
 }
 
+// As a rule blocks of 16-64 samples for the fast series and 512-1024 for the slow one. Not a
+// 5-sigma test: a false alarm of the M test (block_average.hpp) gives the fast series blocks as
+// long as the slow one's in about 1 seed in 170 (9 of 1500 tried), unconverged ones in 1 in 750.
 TEST(Jackknife, ChooseBlockSizeTakesTheLongestPlateau) {
   test::Rng rng(57);
   const std::size_t n = std::size_t{1} << 17;
