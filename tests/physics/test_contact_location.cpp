@@ -300,11 +300,14 @@ TEST(ContactLocation, StatisticalIsotropicContactsAreFlatByChiSquaredWithBlockEr
     const double p = bins.arc_width(k) / bins.half_perimeter();
     ratio += r.P_error[k] * r.P_error[k] / ((1 - p) / (p * n)) / double(nb);
   }
-  // chi^2 with nb degrees of freedom: mean nb, sd sqrt(2 nb), a bit wider for errors estimated
-  // from 100 blocks; the errors themselves must match the binomial ones to within their noise
-  // (each squared error is uncertain by about sqrt(2/99) = 14%, averaged over 60 bins: ~2%).
-  EXPECT_LT(chi2, double(nb) + 5 * std::sqrt(2.0 * double(nb)) * 1.2);
-  EXPECT_GT(chi2, double(nb) - 5 * std::sqrt(2.0 * double(nb)) * 1.2);
+  // chi^2 with nb degrees of freedom: mean nb, sd sqrt(2 nb), a bit wider (x 1.2) for errors
+  // estimated from 100 blocks; 5 of those sd above. Below, nb - 5 sqrt(2 nb) 1.2 would be negative
+  // (no test): the Wilson-Hilferty quantile of chi^2, nb (1 - 2/(9 nb) - z sqrt(2/(9 nb)))^3, at
+  // z = 5 x 1.2 is 15 for 60 bins. The errors themselves must match the binomial ones to within
+  // their noise (each squared error is uncertain by about sqrt(2/99) = 14%, over 60 bins: ~2%).
+  const double k = double(nb), wh = 2 / (9 * k);
+  EXPECT_LT(chi2, k + 5 * std::sqrt(2.0 * k) * 1.2);
+  EXPECT_GT(chi2, k * std::pow(1 - wh - 5 * 1.2 * std::sqrt(wh), 3));
   EXPECT_NEAR(ratio, 1.0, 0.12);
 }
 
