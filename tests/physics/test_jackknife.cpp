@@ -4,7 +4,6 @@
 #include <cstddef>
 #include <iostream>
 #include <limits>
-#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -27,10 +26,14 @@ double ratio(const std::vector<double>& m) {
 // Why 20% is a safe bound: the replica spread of 200 replicas is known to 1/sqrt(2*199) = 5%, the
 // RMS jackknife error to well under 1%, and the chosen blocks (256 samples, ~27 tau_int) leave it
 // ~2% low, so 20% is about 4 standard deviations.
+// Why up to 4 unconverged block choices: the choice fails in about 1 replica in 1400 (20 in 28000
+// tried: false alarms of the M test, block_average.hpp, push a series to too few blocks), so 200
+// replicas have 0.14 on average (0.2 at the upper 95% limit): 5 or more with a probability below
+// 3e-6, while all 200 converge in only ~85% of seeds.
 TEST(Jackknife, StochasticRatioErrorMatchesReplicaSpread) {
   const std::size_t n = std::size_t{1} << 16;
   const int replicas = 200;
-  std::mt19937_64 rng(4242);
+  test::Rng rng(4242);
   double sum_r = 0.0;
   double sum_r2 = 0.0;
   double sum_err2 = 0.0;
@@ -58,7 +61,7 @@ TEST(Jackknife, StochasticRatioErrorMatchesReplicaSpread) {
             << " (ratio " << rms_err / spread << "), " << converged << "/" << replicas
             << " block choices converged\n";
   EXPECT_NEAR(rms_err / spread, 1.0, 0.2);
-  EXPECT_EQ(converged, replicas);
+  EXPECT_GE(converged, replicas - 4);
   EXPECT_NEAR(mean_r, 5.0 / 3.0, 5.0 * spread);
 }
 
@@ -66,7 +69,7 @@ TEST(Jackknife, StochasticRatioErrorMatchesReplicaSpread) {
 // (N-1)/N factor would be off by 1/(2N), far above the tolerance, for every N here.
 TEST(Jackknife, LinearFunctionEqualsBlockingError) {
   const std::size_t n = std::size_t{1} << 14;
-  std::mt19937_64 rng(17);
+  test::Rng rng(17);
   const std::vector<double> a = ar1(n, 0.8, rng);
   const std::vector<double> b = ar1(n, 0.3, rng);
   std::vector<double> c(n);
@@ -87,11 +90,10 @@ TEST(Jackknife, LinearFunctionEqualsBlockingError) {
 // Block size 1, f = mean^2: the bias-corrected jackknife estimate is exactly
 // xbar^2 - s^2 / n (s^2 the unbiased sample variance), the unbiased estimator of mu^2.
 TEST(Jackknife, BiasCorrectedSquareIsUnbiasedEstimator) {
-  std::mt19937_64 rng(23);
-  std::normal_distribution<double> gauss(0.7, 1.3);
+  test::Rng rng(23);
   const std::size_t n = 500;
   std::vector<double> x(n);
-  for (double& v : x) v = gauss(rng);
+  for (double& v : x) v = rng.normal(0.7, 1.3);
   const double mean = test::sample_mean(x), s2 = test::sample_variance(x);
 
   const JackknifeResult jk =
@@ -146,7 +148,7 @@ TEST(Jackknife, UnequalBlocksFollowTheDefinition) {
 }
 
 TEST(Jackknife, MultiOutputMatchesScalarCalls) {
-  std::mt19937_64 rng(31);
+  test::Rng rng(31);
   const std::size_t n = 20000;
   std::vector<double> a = ar1(n, 0.9, rng);
   std::vector<double> b = ar1(n, 0.5, rng);
@@ -180,8 +182,11 @@ TEST(Jackknife, MultiOutputMatchesScalarCalls) {
   EXPECT_EQ(by_count.error, multi.error);
 }
 
+// As a rule blocks of 16-64 samples for the fast series and 512-1024 for the slow one. Not a
+// 5-sigma test: a false alarm of the M test (block_average.hpp) gives the fast series blocks as
+// long as the slow one's in about 1 seed in 170 (9 of 1500 tried), unconverged ones in 1 in 750.
 TEST(Jackknife, ChooseBlockSizeTakesTheLongestPlateau) {
-  std::mt19937_64 rng(57);
+  test::Rng rng(57);
   const std::size_t n = std::size_t{1} << 17;
   const std::vector<double> fast = ar1(n, 0.5, rng);
   const std::vector<double> slow = ar1(n, 0.97, rng);
