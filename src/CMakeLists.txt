@@ -39,3 +39,7 @@ target_link_libraries(sphero_app PUBLIC sphero_io sphero_sweep PkgConfig::PETSC 
 
 add_executable(sphero-run programs/sphero_run.cpp)
 target_link_libraries(sphero-run PRIVATE sphero_app)
+add_executable(sphero-sweep programs/sphero_sweep.cpp)
+target_link_libraries(sphero-sweep PRIVATE sphero_app)
+add_executable(sphero-archive programs/sphero_archive.cpp)
+target_link_libraries(sphero-archive PRIVATE sphero_app)

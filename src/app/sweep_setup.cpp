@@ -19,8 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 
 double unix_now() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 void make_folder(const std::string& dir) {
@@ -81,9 +80,9 @@ SweepSetup prepare_sweep(const std::vector<PlannedTask>& plan, const TaskParams&
                   " (another archive name, -output, starts another sweep)");
     const std::string other = build_difference(h.spec.build, spec.build);
     if (!other.empty() && !o.accept_other_build)
-      throw Error("archive '" + path + "': created by another build: " +
-                  describe_build(h.spec.build) + ", this is " + describe_build(spec.build) + " (" +
-                  other +
+      throw Error("archive '" + path +
+                  "': created by another build: " + describe_build(h.spec.build) + ", this is " +
+                  describe_build(spec.build) + " (" + other +
                   "); results are bit-for-bit reproducible only within one build. Run the build "
                   "that created it, or give -accept_other_build to continue anyway");
     std::map<std::string, std::size_t> have;

@@ -912,4 +912,47 @@ std::size_t rebuild_archive(const std::string& path, const std::string& task_dir
   return filled;
 }
 
+void merge_archives(const std::string& out, const std::vector<std::string>& inputs,
+                    bool accept_other_build) {
+  namespace fs = std::filesystem;
+  if (inputs.empty()) throw Error("merge: no input archives");
+  std::vector<ArchiveHeader> h;
+  for (const std::string& in : inputs) {
+    std::error_code ec;
+    if (fs::exists(out) && fs::equivalent(out, in, ec))
+      throw Error("merge: the output '" + out + "' is one of the inputs");
+    h.push_back(read_archive_header(in));
+  }
+  std::map<std::string, std::string> owner;
+  std::vector<ArchiveTask> rows;
+  for (std::size_t k = 0; k < inputs.size(); ++k) {
+    const std::string at = "archive '" + inputs[k] + "'";
+    if (k > 0) {
+      const std::string diff = h[k].spec.difference(h[0].spec);
+      if (!diff.empty()) throw Error(at + " cannot be merged with '" + inputs[0] + "': " + diff);
+      const std::string other = build_difference(h[k].spec.build, h[0].spec.build);
+      if (!other.empty() && !accept_other_build)
+        throw Error(at + " was created by another build than '" + inputs[0] + "' (" + other +
+                    "): results are bit-for-bit reproducible only within one build; "
+                    "--accept-other-build merges them anyway");
+    }
+    for (const ArchiveTask& t : h[k].tasks) {
+      const auto [it, fresh] = owner.emplace(t.key, inputs[k]);
+      if (!fresh)
+        throw Error("merge: task " + t.key + " is in both '" + it->second + "' and '" + inputs[k] +
+                    "'");
+      rows.push_back(t);
+    }
+  }
+  create_archive(out, h[0].spec, rows);
+  ArchiveWriter w(out, MPI_COMM_SELF);
+  std::size_t first = 0;
+  for (std::size_t k = 0; k < inputs.size(); ++k) {
+    w.copy_slots_from(inputs[k], first);
+    first += h[k].tasks.size();
+  }
+  w.touch(unix_now());
+  w.close();
+}
+
 }  // namespace sphero

@@ -54,7 +54,6 @@ enum class SessionStatus {
 };
 const char* to_string(SessionStatus s);
 
-
 struct SessionResult {
   SessionStatus status = SessionStatus::Refused;
   std::string message;               // what went wrong, or for Interrupted what was saved where

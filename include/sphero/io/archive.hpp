@@ -145,6 +145,13 @@ class ArchiveWriter {
 std::size_t rebuild_archive(const std::string& path, const std::string& task_dir,
                             const ArchiveSpec& spec, const std::vector<ArchiveTask>& planned);
 
+// One archive of the tasks of several (shards of one sweep run as separate jobs): every slot of
+// every input, in order. Refused, naming the files and the difference: inputs of another model or
+// series length, of another build (unless accept_other_build), a task in two inputs, an output
+// that is one of the inputs. Written atomically.
+void merge_archives(const std::string& out, const std::vector<std::string>& inputs,
+                    bool accept_other_build = false);
+
 // The files of a sweep task in its task folder.
 std::string task_result_path(const std::string& task_dir, const std::string& key);
 
