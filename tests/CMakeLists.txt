@@ -12,7 +12,9 @@ function(sphero_add_tests dir lib label)
     target_compile_definitions(${name} PRIVATE
       SPHERO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
       SPHERO_RUN_EXE="$<TARGET_FILE:sphero-run>"
-      SPHERO_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+      SPHERO_SWEEP_EXE="$<TARGET_FILE:sphero-sweep>"
+      SPHERO_MPIEXEC="${MPIEXEC_EXECUTABLE}"
+      SPHERO_PYTHON="${Python3_EXECUTABLE}")
     set(_env "")
     if(SPHERO_SANITIZE AND dir STREQUAL "app")
       # Open MPI keeps allocations of its own (and of plugins it unloads) to the exit, which

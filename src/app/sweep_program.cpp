@@ -127,20 +127,6 @@ SweepOptions read_options(const SweepOptions& defaults) {
   return o;
 }
 
-// The built-in sweep of a run without options: 8 small tasks, a few minutes on two cores.
-SweepSpec default_sweep() {
-  SweepSpec s;
-  s.alpha = {0, 1};
-  s.phi = {0.8, 0.85};
-  s.gdot = {1e-3, 4e-4};
-  s.seed = {1};
-  s.base.N = 256;
-  s.base.strain = 20;
-  s.base.transient = 5;
-  s.base.sample_every = 0.02;
-  return s;
-}
-
 // ---- text ------------------------------------------------------------------------------------
 
 std::string duration(double s) {
@@ -259,8 +245,16 @@ struct TaskContext {
 // Reports progress of the running task every `every` seconds through `report`.
 class WorkerEvents : public SessionEvents {
  public:
-  explicit WorkerEvents(std::function<void(long long, long long, double)> report)
-      : report_(std::move(report)) {}
+  WorkerEvents(std::string key, std::function<void(long long, long long, double)> report)
+      : key_(std::move(key)), report_(std::move(report)) {}
+  // A damaged checkpoint that fell back to the previous one, say: in the job's log at once.
+  void warning(const std::string& text) override {
+    int rank = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    std::fprintf(stderr, "sphero-sweep: rank %d: task %s: warning: %s\n", rank, key_.c_str(),
+                 text.c_str());
+    std::fflush(stderr);
+  }
   void progress(const TaskRun& run, long long steps_run, double seconds) override {
     report_(run.integrator().steps(), steps_run - last_steps_, seconds - last_seconds_);
     last_steps_ = steps_run;
@@ -268,6 +262,7 @@ class WorkerEvents : public SessionEvents {
   }
 
  private:
+  std::string key_;
   std::function<void(long long, long long, double)> report_;
   long long last_steps_ = 0;
   double last_seconds_ = 0;
@@ -376,16 +371,6 @@ class Master {
 
   // Rank 0 alone: runs the tasks itself, one after another.
   void run_alone() {
-    WorkerEvents events([&](long long steps, long long run, double s) {
-      Message p;
-      p.kind = Kind::Progress;
-      p.task = current_;
-      p.steps = steps;
-      p.steps_run = run;
-      p.seconds = s;
-      on_progress(p);
-      look_around();
-    });
     const StopCheck stop = [&] {
       look_around();
       return stop_reason_;
@@ -393,11 +378,19 @@ class Master {
     while (!stopping()) {
       const std::optional<std::size_t> next = sched_.next();
       if (!next) break;
-      current_ = std::int64_t(*next);
-      mark_running(*next, 0);
+      const std::size_t k = *next;
+      WorkerEvents events(plan_[k].key, [&](long long steps, long long run, double s) {
+        Message p;
+        p.kind = Kind::Progress;
+        p.task = std::int64_t(k);
+        p.steps = steps;
+        p.steps_run = run;
+        p.seconds = s;
+        on_progress(p);
+      });
+      mark_running(k, 0);
       const TaskContext ctx{&plan_, &opt_};
-      const Message m = run_task(ctx, *next, setup_.slot[*next], archive_, stop, events);
-      on_done(m, 0);
+      on_done(run_task(ctx, k, setup_.slot[k], archive_, stop, events), 0);
     }
   }
 
@@ -591,7 +584,6 @@ class Master {
   double particle_steps_ = 0;
   double cpu0_ = cpu_seconds();
   int sleep_ms_ = 1;
-  std::int64_t current_ = -1;
 };
 
 // ---- the other ranks
@@ -627,7 +619,7 @@ void worker(const std::vector<PlannedTask>& plan, ArchiveWriter& archive, const 
     }
     if (m.kind == Kind::NoMore) return;
     const std::size_t k = std::size_t(m.task), slot = std::size_t(m.slot);
-    WorkerEvents events([&](long long steps, long long run, double s) {
+    WorkerEvents events(plan[k].key, [&](long long steps, long long run, double s) {
       Message p;
       p.kind = Kind::Progress;
       p.task = std::int64_t(k);
@@ -755,6 +747,19 @@ int run_sweep(const std::vector<PlannedTask>& plan, const TaskParams& model, con
 }
 
 }  // namespace
+
+SweepSpec default_sweep() {
+  SweepSpec s;
+  s.alpha = {0, 1};
+  s.phi = {0.8, 0.85};
+  s.gdot = {1e-3, 4e-4};
+  s.seed = {1};
+  s.base.N = 256;
+  s.base.strain = 20;
+  s.base.transient = 5;
+  s.base.sample_every = 0.02;
+  return s;
+}
 
 int sweep_program(int argc, char** argv) {
   const bool defaults = argc <= 1;

@@ -25,7 +25,11 @@ class TempDirTest : public ::testing::Test {
     dir_ = tmpl;
   }
   void TearDown() override {
-    if (!dir_.empty()) std::filesystem::remove_all(dir_);
+    if (dir_.empty()) return;
+    // Twice: a program's MPI session folder may still be being cleaned up by its daemon.
+    std::error_code ec;
+    if (std::filesystem::remove_all(dir_, ec) == static_cast<std::uintmax_t>(-1) || ec)
+      std::filesystem::remove_all(dir_, ec);
   }
   std::string file(const std::string& name) const {
     return (std::filesystem::path(dir_) / name).string();

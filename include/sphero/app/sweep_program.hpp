@@ -12,11 +12,17 @@
 //   75 stopped by SIGTERM/SIGUSR1/SIGINT on any rank or by -max_hours, after every running task
 //      wrote its checkpoint: run the same command again to continue
 //   70 an error that could not be contained: the job was aborted (MPI_Abort)
+#include "sphero/sweep/sweep_plan.hpp"
+
 namespace sphero {
 
 inline constexpr int kSweepOk = 0, kSweepBadInput = 1, kSweepSomeFailed = 3, kSweepIoError = 74,
                      kSweepInterrupted = 75, kSweepAborted = 70;
 
 int sweep_program(int argc, char** argv);
+
+// The built-in sweep of a run without any option: 8 small tasks (N = 256, alpha 0 and 1, phi 0.8
+// and 0.85, gdot 1e-3 and 4e-4, strain 20), a few minutes on two cores.
+SweepSpec default_sweep();
 
 }  // namespace sphero
