@@ -13,6 +13,7 @@
 #include "sphero/app/task_options.hpp"
 #include "sphero/app/task_session.hpp"
 #include "sphero/core/error.hpp"
+#include "sphero/core/wall_clock.hpp"
 #include "sphero/io/config_text.hpp"
 #include "sphero/run/force_snapshot.hpp"
 #include "sphero/run/task_run.hpp"
@@ -102,14 +103,6 @@ ProgramOptions read_program_options() {
                 " is out of range: allowed -1 (off) or >= 0");
   if (o.output.empty()) throw Error("option -output is empty: a file name is needed");
   return o;
-}
-
-std::string format_duration(double s) {
-  if (!std::isfinite(s) || s < 0) return "?";
-  char b[64];
-  const long long t = (long long)std::llround(s);
-  std::snprintf(b, sizeof b, "%lldh%02lldm%02llds", t / 3600, (t / 60) % 60, t % 60);
-  return b;
 }
 
 // What sphero-run shows of a task's life.

@@ -25,6 +25,7 @@
 #include "sphero/app/sweep_setup.hpp"
 #include "sphero/app/task_session.hpp"
 #include "sphero/core/error.hpp"
+#include "sphero/core/wall_clock.hpp"
 #include "sphero/io/archive.hpp"
 #include "sphero/run/speed_probe.hpp"
 #include "sphero/sweep/dry_run_table.hpp"
@@ -129,26 +130,6 @@ SweepOptions read_options(const SweepOptions& defaults) {
 
 // ---- text ------------------------------------------------------------------------------------
 
-std::string duration(double s) {
-  if (!std::isfinite(s) || s < 0) return "?";
-  char b[64];
-  const long long t = (long long)std::llround(s);
-  if (t >= 86400)
-    std::snprintf(b, sizeof b, "%lldd%02lldh", t / 86400, (t / 3600) % 24);
-  else
-    std::snprintf(b, sizeof b, "%lldh%02lldm%02llds", t / 3600, (t / 60) % 60, t % 60);
-  return b;
-}
-
-std::string clock_text() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  localtime_r(&t, &tm);
-  char b[32];
-  std::strftime(b, sizeof b, "%Y-%m-%d %H:%M:%S", &tm);
-  return b;
-}
-
 void say(const char* format, ...) __attribute__((format(printf, 1, 2)));
 void say(const char* format, ...) {
   std::printf("sphero-sweep: ");
@@ -158,10 +139,6 @@ void say(const char* format, ...) {
   va_end(ap);
   std::printf("\n");
   std::fflush(stdout);
-}
-
-double unix_now() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 double cpu_seconds() {
@@ -241,6 +218,16 @@ struct TaskContext {
   const std::vector<PlannedTask>* plan;
   const SweepOptions* opt;
 };
+
+Message progress_message(std::size_t task, long long steps, long long steps_run, double seconds) {
+  Message p;
+  p.kind = Kind::Progress;
+  p.task = std::int64_t(task);
+  p.steps = steps;
+  p.steps_run = steps_run;
+  p.seconds = seconds;
+  return p;
+}
 
 // Reports progress of the running task every `every` seconds through `report`.
 class WorkerEvents : public SessionEvents {
@@ -380,13 +367,7 @@ class Master {
       if (!next) break;
       const std::size_t k = *next;
       WorkerEvents events(plan_[k].key, [&](long long steps, long long run, double s) {
-        Message p;
-        p.kind = Kind::Progress;
-        p.task = std::int64_t(k);
-        p.steps = steps;
-        p.steps_run = run;
-        p.seconds = s;
-        on_progress(p);
+        on_progress(progress_message(k, steps, run, s));
       });
       mark_running(k, 0);
       const TaskContext ctx{&plan_, &opt_};
@@ -402,7 +383,7 @@ class Master {
     const double cpu = cpu_seconds() - cpu0_;
     const std::size_t finished = c.finished + setup_.finished, failed = c.failed + setup_.failed;
     say("master (rank 0) used %.2f%% of a core over %s (%.3g s of CPU)",
-        wall > 0 ? 100 * cpu / wall : 0.0, duration(wall).c_str(), cpu);
+        wall > 0 ? 100 * cpu / wall : 0.0, format_duration(wall).c_str(), cpu);
     if (io_failed_) {
       say("stopped: a write failed (%s). Free space and run the same command again to continue",
           io_message_.c_str());
@@ -474,9 +455,9 @@ class Master {
     const double rate = s > 0 ? particle_steps_ / s : 0;
     say("%s: tasks %zu finished, %zu running, %zu failed, %zu pending of %zu; %.3g "
         "particle-steps/s on %d worker%s; left about %s",
-        clock_text().c_str(), c.finished + setup_.finished, c.running, c.failed + setup_.failed,
-        c.pending, plan_.size(), rate, workers_, workers_ == 1 ? "" : "s",
-        duration(sched_.time_left(std::size_t(std::max(1, workers_)))).c_str());
+        local_clock_text().c_str(), c.finished + setup_.finished, c.running,
+        c.failed + setup_.failed, c.pending, plan_.size(), rate, workers_, workers_ == 1 ? "" : "s",
+        format_duration(sched_.time_left(std::size_t(std::max(1, workers_)))).c_str());
   }
 
   void mark_running(std::size_t k, int worker) {
@@ -484,7 +465,7 @@ class Master {
     r.state = TaskState::Running;
     r.attempts += 1;
     r.message = worker > 0 ? "running on rank " + std::to_string(worker) : "running";
-    r.updated = unix_now();
+    r.updated = unix_seconds();
     write_row(k);
   }
 
@@ -501,7 +482,7 @@ class Master {
   void write_row(std::size_t k) {
     try {
       archive_.write_task(setup_.slot[k], rows_[k]);
-      archive_.touch(unix_now());
+      archive_.touch(unix_seconds());
     } catch (const Error& e) {
       if (!io_failed_) {
         io_failed_ = true;
@@ -530,7 +511,7 @@ class Master {
     r.wall_seconds += m.seconds;
     if (m.steps_run > 0 && m.seconds > 0)
       r.ns_per_particle_step = 1e9 * m.seconds / (double(m.steps_run) * double(p.N));
-    r.updated = unix_now();
+    r.updated = unix_seconds();
     const std::string text = m.text;
     switch (SessionStatus(m.status)) {
       case SessionStatus::Finished:
@@ -620,13 +601,7 @@ void worker(const std::vector<PlannedTask>& plan, ArchiveWriter& archive, const 
     if (m.kind == Kind::NoMore) return;
     const std::size_t k = std::size_t(m.task), slot = std::size_t(m.slot);
     WorkerEvents events(plan[k].key, [&](long long steps, long long run, double s) {
-      Message p;
-      p.kind = Kind::Progress;
-      p.task = std::int64_t(k);
-      p.steps = steps;
-      p.steps_run = run;
-      p.seconds = s;
-      send(p, 0, kTagToMaster);
+      send(progress_message(k, steps, run, s), 0, kTagToMaster);
     });
     Message done = run_task(ctx, k, slot, archive, stop, events);
     done.signal = stop_requested() ? stop_signal() : 0;
@@ -733,7 +708,7 @@ int run_sweep(const std::vector<PlannedTask>& plan, const TaskParams& model, con
       else
         m.run_with_workers();
       result = m.finish();
-      archive.touch(unix_now());
+      archive.touch(unix_seconds());
     } else {
       worker(plan, archive, o);
     }

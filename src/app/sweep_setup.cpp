@@ -9,6 +9,7 @@
 #include <map>
 
 #include "sphero/core/error.hpp"
+#include "sphero/core/wall_clock.hpp"
 #include "sphero/io/atomic_file.hpp"
 #include "sphero/io/checkpoint.hpp"
 #include "sphero/io/result_file.hpp"
@@ -17,10 +18,6 @@ namespace sphero {
 namespace {
 
 namespace fs = std::filesystem;
-
-double unix_now() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
 
 void make_folder(const std::string& dir) {
   std::error_code ec;
@@ -147,7 +144,7 @@ SweepSetup prepare_sweep(const std::vector<PlannedTask>& plan, const TaskParams&
           row.steps = r.output.info.steps;
           row.samples = (long long)r.output.series.rows();
           row.message = "";
-          row.updated = unix_now();
+          row.updated = unix_seconds();
           w.write_task(slot, row);
           ++s.filled;
           ++s.finished;
@@ -168,12 +165,12 @@ SweepSetup prepare_sweep(const std::vector<PlannedTask>& plan, const TaskParams&
     if (row.state != state || row.steps != done) {
       row.state = state;
       row.steps = done;
-      row.updated = unix_now();
+      row.updated = unix_seconds();
       w.write_task(slot, row);
     }
     s.to_run.push_back(k);
   }
-  w.touch(unix_now());
+  w.touch(unix_seconds());
   w.close();
   return s;
 }

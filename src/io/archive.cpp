@@ -14,6 +14,7 @@
 
 #include "h5.hpp"
 #include "sphero/core/error.hpp"
+#include "sphero/core/wall_clock.hpp"
 #include "sphero/io/atomic_file.hpp"
 #include "sphero/io/checkpoint.hpp"
 #include "sphero/io/config_text.hpp"
@@ -129,19 +130,6 @@ Handle string_type(const Checker& ck, std::size_t n) {
   ck(H5Tset_size(t, n), "size a string type");
   ck(H5Tset_strpad(t, H5T_STR_NULLTERM), "pad a string type");
   return t;
-}
-
-std::string iso_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char b[32];
-  std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return b;
-}
-
-double unix_now() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 // A fixed-length text field; refused when it does not fit (a key), cut with a mark (a message).
@@ -265,7 +253,7 @@ void write_header(const Checker& ck, hid_t f, const ArchiveSpec& s) {
                   "length 2 R_small = 1, energy k_e = 1, time t0 = 1 (k_d = 1); stresses in "
                   "k_e/(2R_small)^2; strains dimensionless; angles in degrees (averages) or "
                   "radians (histogram edges, configurations)");
-  h5::attr_string(ck, f, "created", iso_now());
+  h5::attr_string(ck, f, "created", iso_utc_now());
   h5::attr_string(ck, f, "description",
                   "sphero sweep archive: one slot per (alpha, phi, gdot, seed) task, first index "
                   "of every dataset; see /tasks/status for which slots hold results");
@@ -506,7 +494,7 @@ void create_archive(const std::string& path, const ArchiveSpec& spec,
                                H5P_DEFAULT),
                     "create last_update"),
                  H5Dclose);
-        const double now = unix_now();
+        const double now = unix_seconds();
         ck(H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &now),
            "write last_update");
         h5::attr_string(ck, d, "units", "seconds since 1970-01-01 UTC");
@@ -903,11 +891,11 @@ std::size_t rebuild_archive(const std::string& path, const std::string& task_dir
     ArchiveTask t = rows[k];
     t.samples = (long long)r.output.series.rows();
     t.wall_seconds = r.output.info.wall_seconds;
-    t.updated = unix_now();
+    t.updated = unix_seconds();
     w.write_task(k, t);
     ++filled;
   }
-  w.touch(unix_now());
+  w.touch(unix_seconds());
   w.close();
   return filled;
 }
@@ -951,7 +939,7 @@ void merge_archives(const std::string& out, const std::vector<std::string>& inpu
     w.copy_slots_from(inputs[k], first);
     first += h[k].tasks.size();
   }
-  w.touch(unix_now());
+  w.touch(unix_seconds());
   w.close();
 }
 

@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "processes.hpp"
+#include "small_task.hpp"
 #include "sphero/app/run_program.hpp"
 #include "sphero/core/error.hpp"
 #include "sphero/forces/contact.hpp"
@@ -116,19 +117,8 @@ std::vector<std::string> average_names(const std::string& path) {
 
 // ---- the task ---------------------------------------------------------------------------------
 
-// 64 particles, 5000 steps: transient 1000 steps, a sample every 100 steps (40 samples), blocks
-// of 8 samples for the histograms.
 TaskParams small_params() {
-  TaskParams p;
-  p.N = 64;
-  p.alpha = 1;
-  p.phi = 0.8;
-  p.gdot = 1e-2;
-  p.strain = 1;
-  p.transient = 0.2;
-  p.sample_every = 0.02;
-  p.block_samples = 8;
-  return p;
+  return test::small_task();
 }
 Args task_args(const TaskParams& p) {
   return {"-N",

@@ -1,4 +1,4 @@
-// End-to-end tests of sphero-sweep under the mpiexec CMake found: sweeps on 1, 2 and 3 ranks give
+// End-to-end tests of sphero-sweep under the mpiexec CMake found: sweeps on 1, 2, 3, 5 ranks give
 // the same archive, whose every task equals sphero-run's; a job SIGKILLed at random moments and
 // restarted, or stopped by a signal on one rank and restarted on another rank count, ends bit for
 // bit as a straight run; and the faults: a damaged checkpoint, a task that cannot run, a full
@@ -49,16 +49,48 @@ Args operator+(Args a, const Args& b) {
 
 // Four tasks of 5000 and 10000 steps at N = 64.
 Args small_sweep() {
-  return {"-N", "64", "-alpha", "0,1", "-phi", "0.8", "-gdot", "1e-2,5e-3", "-strain", "1",
-          "-transient", "0.2", "-sample_every", "0.02", "-block_samples", "8",
-          "-progress_every", "1"};  // clang-format: one option and its value a pair
+  return {"-N",
+          "64",
+          "-alpha",
+          "0,1",
+          "-phi",
+          "0.8",
+          "-gdot",
+          "1e-2,5e-3",
+          "-strain",
+          "1",
+          "-transient",
+          "0.2",
+          "-sample_every",
+          "0.02",
+          "-block_samples",
+          "8",
+          "-progress_every",
+          "1"};  // clang-format: one option and its value a pair
 }
 // Four tasks of 100000 steps (about a second each) at N = 256, checkpointed every 0.2 s: long
 // enough to be caught by kills and stops.
 Args long_sweep() {
-  return {"-N", "256", "-alpha", "0,1", "-phi", "0.8,0.84", "-gdot", "3e-3", "-strain", "6",
-          "-transient", "0.5", "-sample_every", "0.05", "-block_samples", "8",
-          "-checkpoint_every", "0.2", "-progress_every", "1"};
+  return {"-N",
+          "256",
+          "-alpha",
+          "0,1",
+          "-phi",
+          "0.8,0.84",
+          "-gdot",
+          "3e-3",
+          "-strain",
+          "6",
+          "-transient",
+          "0.5",
+          "-sample_every",
+          "0.05",
+          "-block_samples",
+          "8",
+          "-checkpoint_every",
+          "0.2",
+          "-progress_every",
+          "1"};
 }
 
 // The datasets of two archives agree bit for bit, the fields of the wall clock and of the
@@ -151,19 +183,20 @@ class SpheroSweep : public test::TempDirTest {
   }
 };
 
-// ---- 1. the same sweep on 1, 2 and 3 ranks, and each task as sphero-run runs it
+// ---- 1. the same sweep on 1, 2, 3 and 5 ranks, and each task as sphero-run runs it
 // --------------------
 
-TEST_F(SpheroSweep, OneTwoAndThreeRanksGiveOneArchiveWhoseTasksAreThoseOfSpheroRun) {
+TEST_F(SpheroSweep, OneTwoThreeAndFiveRanksGiveOneArchiveWhoseTasksAreThoseOfSpheroRun) {
   Proc two = start_sweep(small_sweep(), "two", 2);
   Proc three = start_sweep(small_sweep(), "three", 3);
+  Proc five = start_sweep(small_sweep(), "five", 5);
   Proc one = start_sweep(small_sweep(), "one", 0);
   const Args one_task = {"-N",         "64",      "-alpha",        "1",       "-phi",
                          "0.8",        "-gdot",   "5e-3",          "-strain", "1",
                          "-transient", "0.2",     "-sample_every", "0.02",    "-block_samples",
                          "8",          "-output", file("alone.h5")};
   Proc alone = test::start_program(SPHERO_RUN_EXE, one_task, dir_, file("alone.log"));
-  for (Proc* p : {&two, &three, &one}) {
+  for (Proc* p : {&two, &three, &five, &one}) {
     const Outcome o = test::finish(*p, 300);
     ASSERT_EQ(o.code, kSweepOk) << o.out;
     EXPECT_TRUE(contains(o.out, "done: all 4 tasks finished")) << o.out;
@@ -173,6 +206,7 @@ TEST_F(SpheroSweep, OneTwoAndThreeRanksGiveOneArchiveWhoseTasksAreThoseOfSpheroR
   EXPECT_EQ(finished_tasks(file("two.h5")), 4u);
   expect_same_archives(file("two.h5"), file("three.h5"));
   expect_same_archives(file("two.h5"), file("one.h5"));
+  expect_same_archives(file("two.h5"), file("five.h5"));
   expect_same_task(file("alone.h5"), task("three", "a1_p0.8_g0.005_s1"));
 
   // Readable without our code: h5py sees the format, the keys and the states.

@@ -11,6 +11,7 @@
 #include <limits>
 #include <string>
 
+#include "small_task.hpp"
 #include "sphero/app/task_session.hpp"
 #include "sphero/io/checkpoint.hpp"
 #include "sphero/io/result_file.hpp"
@@ -27,18 +28,8 @@ bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
 
-// 64 particles, 5000 steps, 40 samples (as in the sphero-run tests).
 TaskParams small_params() {
-  TaskParams p;
-  p.N = 64;
-  p.alpha = 1;
-  p.phi = 0.8;
-  p.gdot = 1e-2;
-  p.strain = 1;
-  p.transient = 0.2;
-  p.sample_every = 0.02;
-  p.block_samples = 8;
-  return p;
+  return test::small_task();
 }
 
 // Stops once the run has reached `at` steps, or (at < 0) once its finished state is checkpointed.
