@@ -475,6 +475,36 @@ void create_archive(const std::string& path, const ArchiveSpec& spec,
       write_header(ck, f, spec);
       const std::vector<Column> cols = columns_of(spec);
       for (const Column& c : cols) create_dataset(ck, f, c, tasks.size());
+      // What each group holds, for a reader without our code.
+      const std::pair<const char*, const char*> groups[] = {
+          {"tasks",
+           "the task table, one row per slot: key and parameters, status (see its meaning), "
+           "attempts, steps done, samples, wall seconds summed over attempts, measured ns per "
+           "particle-step, last update (unix seconds), message of a failure or stop"},
+          {"averages",
+           "per task (rows) and quantity (columns, names in name): value +- error (one standard "
+           "deviation: blocking for means, jackknife over the same blocks for non-linear "
+           "quantities), converged (1: the error estimate is trusted), samples, block_size; "
+           "stresses in k_e/(2R_small)^2, angles theta_minus and theta2 in degrees"},
+          {"measurements",
+           "per task: the histogram-type results of a task result's /measurements (P(vartheta), "
+           "R(vartheta), C_m, vartheta_m in radians, P_side, P(theta), S2, ...) with their bin "
+           "edges and errors"},
+          {"series",
+           "per task: every stride-th sample of its time series (stress tensor parts in the lab "
+           "frame, x flow, y gradient), length rows used, NaN beyond; the task's result file has "
+           "every sample"},
+          {"final",
+           "per task: the final configuration, box L and Lees-Edwards gamma, centres x, y (y from "
+           "the box centre), spine angle theta (radians, unwrapped), cap radius R, spine "
+           "half-length A; units 2 R_small = 1"},
+          {"run",
+           "per task: neighbour-list builds, start-up relaxation steps, smallest r/d after it and "
+           "whether it reached its target, total strain done, earlier builds (if any)"}};
+      for (const auto& [g, text] : groups) {
+        Handle h(ck(H5Gopen2(f, g, H5P_DEFAULT), std::string("open group ") + g), H5Gclose);
+        h5::attr_string(ck, h, "description", text);
+      }
       {  // names of the averages
         const hsize_t q = spec.layout.averages.size();
         Handle sp(ck(H5Screate_simple(1, &q, nullptr), "create a dataspace"), H5Sclose);

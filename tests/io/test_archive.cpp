@@ -126,6 +126,12 @@ TEST_F(Archive, DescribesItselfAndItsTasks) {
   const hid_t d = H5Dopen2(f, "tasks/status", H5P_DEFAULT);
   EXPECT_GT(H5Aexists(d, "meaning"), 0);
   H5Dclose(d);
+  for (const char* g : {"tasks", "averages", "measurements", "series", "final", "run"}) {
+    const hid_t grp = H5Gopen2(f, g, H5P_DEFAULT);
+    EXPECT_GT(H5Aexists(grp, "description"), 0) << g;
+    H5Gclose(grp);
+  }
+  EXPECT_GT(H5Aexists(f, "units"), 0);
   H5Fclose(f);
   // Another model is told apart, naming the option.
   TaskParams other = model();
