@@ -11,7 +11,6 @@
 #include "sphero/core/error.hpp"
 #include "sphero/core/wall_clock.hpp"
 #include "sphero/io/atomic_file.hpp"
-#include "sphero/io/checkpoint.hpp"
 #include "sphero/io/result_file.hpp"
 
 namespace sphero {
@@ -25,17 +24,9 @@ void make_folder(const std::string& dir) {
   if (ec) throw IoError("task folder '" + dir + "': cannot create it: " + ec.message());
 }
 
-// The steps a task's checkpoint has done (0 without one; a damaged one is the session's to
-// report, and costs nothing here).
-long long checkpoint_steps(const std::string& result) {
+bool has_checkpoint(const std::string& result) {
   const std::string chk = result + ".chk";
-  if (!fs::exists(chk) && !fs::exists(previous_path(chk))) return 0;
-  try {
-    const std::optional<Checkpoint> ck = find_checkpoint(chk);
-    return ck ? ck->state.dyn.step : 0;
-  } catch (const Error&) {
-    return 0;
-  }
+  return fs::exists(chk) || fs::exists(previous_path(chk));
 }
 
 }  // namespace
@@ -132,13 +123,17 @@ SweepSetup prepare_sweep(const std::vector<PlannedTask>& plan, const TaskParams&
       continue;
     }
     const std::string result = task_result_path(files.task_dir, plan[k].key);
-    const long long done = checkpoint_steps(result);
+    // The steps done as last recorded: only the scheduler's cost estimate uses them (reading
+    // every checkpoint of a large sweep at each start would cost minutes); the task's session
+    // resumes from its checkpoint itself.
+    const long long done = row.steps;
     s.steps_done[k] = done;
-    if (done >= row.total_steps && fs::exists(result) && fs::exists(result + ".final.txt")) {
+    if (fs::exists(result) && fs::exists(result + ".final.txt")) {
       try {
         const TaskResult r = read_task_result(result, result + ".final.txt");
         if (r.params.model_difference(plan[k].params).empty() &&
-            r.params.strain == plan[k].params.strain) {
+            r.params.strain == plan[k].params.strain &&
+            r.output.info.steps == plan[k].params.total_steps()) {
           w.write_output(slot, r.output);
           row.state = TaskState::Finished;
           row.steps = r.output.info.steps;
@@ -161,10 +156,9 @@ SweepSetup prepare_sweep(const std::vector<PlannedTask>& plan, const TaskParams&
       continue;
     }
     // Running in the archive means a job that was killed: it resumes from its checkpoint.
-    const TaskState state = done > 0 ? TaskState::Stopped : TaskState::Pending;
-    if (row.state != state || row.steps != done) {
+    const TaskState state = has_checkpoint(result) ? TaskState::Stopped : TaskState::Pending;
+    if (row.state != state) {
       row.state = state;
-      row.steps = done;
       row.updated = unix_seconds();
       w.write_task(slot, row);
     }

@@ -3,7 +3,7 @@
 // options and build, grown by the planned tasks it lacks, and brought up to date with the per-task
 // files (the ground truth): a task whose result file is complete but whose slot is not (the job
 // was killed in between) is filled from the file. What is left to run comes out, each task with
-// the steps its checkpoint has done.
+// the steps it had done when last recorded (for the cost estimate only).
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -27,7 +27,7 @@ struct SweepSetupOptions {
 struct SweepSetup {
   std::vector<std::size_t> slot;      // the archive slot of each planned task
   std::vector<std::size_t> to_run;    // planned tasks still to run, by plan index
-  std::vector<long long> steps_done;  // of each planned task, from its checkpoint
+  std::vector<long long> steps_done;  // of each planned task, as last recorded in the archive
   std::size_t finished = 0;           // planned tasks already finished
   std::size_t failed = 0;             // planned tasks failed before (not retried)
   std::size_t filled = 0;             // slots filled from result files now
