@@ -698,7 +698,15 @@ int run_sweep(const std::vector<PlannedTask>& plan, const TaskParams& model, con
       say("%zu finished tasks filled into the archive from their result files", setup.filled);
   }
 
-  ArchiveWriter archive(o.output, MPI_COMM_WORLD);
+  // Opened by every rank together; a rank that cannot open it would leave the others waiting in
+  // the collective open, so that ends the job.
+  std::optional<ArchiveWriter> opened;
+  try {
+    opened.emplace(o.output, MPI_COMM_WORLD);
+  } catch (const Error& e) {
+    abort_job(e.what());
+  }
+  ArchiveWriter& archive = *opened;
   int result = kSweepOk;
   try {
     if (rank == 0) {
