@@ -69,6 +69,13 @@ def combine(values, errors, converged=None, period=None, low=None, closed_top=Fa
     c = np.ones(v.shape, dtype=bool) if converged is None else np.array(converged, dtype=bool,
                                                                           ndmin=1)
     ok = np.isfinite(v)
+    if v.shape[0] == 0:
+        # A state point whose tasks are all unfinished (a sweep stopped early): nothing to
+        # combine, and the unwrapping below has no first member to refer to.
+        nan = np.full(v.shape[1:], np.nan)
+        no = np.zeros(v.shape[1:], dtype=bool)
+        return Combined(nan, nan.copy(), nan.copy(), nan.copy(),
+                        np.zeros(v.shape[1:], dtype=int), no, no.copy())
     if period is not None:
         per = np.broadcast_to(np.asarray(period, dtype=float), v.shape[1:])
         ref = np.where(ok, v, np.nan)

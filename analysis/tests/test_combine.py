@@ -108,3 +108,13 @@ def test_largest_system_size_is_used(tmp_path):
     sp = StatePoints(archive.load([p1, p2]))
     assert sp.scalar("p").value[0] == 2.0 and sp.N[0] == 128
     assert any("used N = 128 only" in n for n in sp.notes)
+
+
+def test_no_members_gives_nan_also_for_angles():
+    """A state point whose tasks are all unfinished has nothing to combine (an angle's
+    unwrapping must not fail on it)."""
+    for period in (None, 180.0):
+        c = combine(np.zeros((0,)), np.zeros((0,)), period=period)
+        assert np.isnan(c.value) and np.isnan(c.error) and c.n == 0 and not c.converged
+    c = combine(np.zeros((0, 3)), np.zeros((0, 3)), period=np.array([1.0, 2.0, 3.0]))
+    assert c.value.shape == (3,) and np.all(np.isnan(c.value))
