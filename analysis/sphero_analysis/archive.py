@@ -5,14 +5,22 @@ into one table of tasks, so that a later sweep that extends an earlier one, or a
 from several machines, are analysed as one.  Only tasks with status 3 (finished) carry values;
 the others are kept in the table so that messages can name them.
 
-Layout read here (format "sphero-sweep-archive", format_version 1; T tasks, Q quantities):
-  /parameters (attrs)                   sweep-wide options, float64
-  /tasks/{key,alpha,phi,gdot,seed,status,...}   [T]
-  /averages/name [Q]; value, error [T,Q]; converged [T,Q] int8; samples, block_size [T,Q]
-  /measurements/contacts/<name> [T,n]; /series/<column> [T,M], /series/length [T]
+Layout read here (format "sphero-sweep-archive", format_version 1, as documented in
+include/sphero/io/archive.hpp; T task slots, Q quantities, M series rows, N particles):
+  / (attrs)             format, code_version, ... fixed-length strings; format_version float64
+  /last_update          float64 scalar dataset (unix seconds of the last write)
+  /parameters (attrs)   the options every task shares, float64 (and series_points)
+  /tasks/key, message   [T] fixed-length strings (64, 256), NUL-padded
+  /tasks/{alpha,phi,gdot,strain} [T] float64; /tasks/{seed,steps,samples,...} [T] int64;
+  /tasks/status         [T] int32 (0 pending, 1 running, 2 stopped, 3 finished, 4 failed)
+  /averages/name [Q] strings (64); value, error [T,Q] float64; converged [T,Q] int8
+  /measurements/contacts/<name> [T,n] float64, or [T] for the one-number ones (z_mean, ...)
+  /series/<column> [T,M] float64, NaN after /series/length [T]; /series/stride [T] int64
   /final/{L,gamma} [T]; /final/{x,y,theta,R,A} [T,N]
-A task result (format "sphero-task-result") holds one task with the same content in 1-D arrays
-(its final configuration lies beside it as <file>.final.txt).
+A slot that is not finished holds the fill values: NaN (values, histograms, series, final
+configuration), 0 (counts, series length), -1 (series stride).  A task result (format
+"sphero-task-result") holds one task with the same content in 1-D arrays (its final
+configuration lies beside it as <file>.final.txt).
 """
 import os
 
@@ -44,9 +52,26 @@ def _text(v):
     return str(v).rstrip("\x00").strip()
 
 
+def number_text(v):
+    """A double as the C++ code writes it in task keys: std::to_chars' shortest round-trip
+    text, fixed or scientific (two exponent digits at least), whichever is shorter, fixed on a
+    tie; -0 as 0.  So 0.001 -> '0.001', 4e-4 -> '4e-04', 1e-5 -> '1e-05', 150 -> '150'."""
+    v = float(v) + 0.0
+    if not np.isfinite(v):
+        return "nan" if np.isnan(v) else ("inf" if v > 0 else "-inf")
+    sci = np.format_float_scientific(v, unique=True, trim="-", exp_digits=2)
+    # Fixed notation of an integral value has every digit of it (as printf's %f would).
+    fixed = str(int(v)) if v.is_integer() else np.format_float_positional(v, unique=True,
+                                                                          trim="-")
+    return fixed if len(fixed) <= len(sci) else sci
+
+
 def task_key(alpha, phi, gdot, seed):
-    """The sweep driver's key for a task, e.g. a1_p0.85_g0.001_s1 (used for task results)."""
-    return f"a{alpha:g}_p{phi:g}_g{gdot:g}_s{int(seed)}"
+    """The sweep driver's key of a task (src/sweep/sweep_plan.cpp), e.g. a1_p0.85_g0.001_s1 or
+    a0_p0.8_g4e-04_s1: task results carry no key, and theirs must match the archive's so that
+    messages about one task name it the same way whichever file it came from."""
+    return (f"a{number_text(alpha)}_p{number_text(phi)}_g{number_text(gdot)}"
+            f"_s{int(seed)}")
 
 
 class Source:
@@ -187,7 +212,8 @@ class Dataset:
     def measurement(self, name, i):
         """The 1-D histogram array /measurements/contacts/<name> of task i (None if absent)."""
         arr = self.sources[self.source[i]].read("measurements/contacts/" + name)
-        return None if arr is None else np.asarray(arr[self.row[i]], dtype=float)
+        # One-number measurements (z_mean, ...) are [T] in an archive: one element here too.
+        return None if arr is None else np.atleast_1d(np.asarray(arr[self.row[i]], dtype=float))
 
     def series(self, column, i):
         """The down-sampled series `column` of task i without its NaN padding (None if absent)."""

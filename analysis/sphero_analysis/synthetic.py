@@ -110,12 +110,15 @@ def lattice_configuration(N, alpha, phi, size_ratio=1.4, rng=None, gamma=0.0):
 
 def write_archive(path, tasks, names, value, error, converged, parameters=None,
                   measurements=None, series=None, final=None):
-    """Write an archive in the layout of sphero-sweep (format_version 1).
+    """Write an archive in the layout of sphero-sweep (format_version 1, as written by
+    src/io/archive.cpp: fixed-length NUL-padded strings, a float64 format_version, the time of
+    the last write as the scalar dataset /last_update).
 
     tasks: dict of [T] arrays alpha, phi, gdot, seed, status (optional: key, strain, steps,
-    samples, message); value, error [T, Q]; converged [T, Q]; measurements: dict name -> [T, n];
-    series: dict column -> [T, M] (NaN padded, with 'length'); final: dict L, gamma [T] and
-    x, y, theta, R, A [T, N].
+    samples, message); value, error [T, Q]; converged [T, Q]; measurements: dict name -> [T, n]
+    or [T]; series: dict column -> [T, M] (NaN padded, with 'length' and 'stride'); final: dict
+    L, gamma [T] and x, y, theta, R, A [T, N].  The caller fills unfinished slots as the real
+    writer does (NaN, 0 counts, stride -1).
     """
     T = len(tasks["alpha"])
     params = dict(PARAMETERS, **(parameters or {}))
@@ -125,18 +128,20 @@ def write_archive(path, tasks, names, value, error, converged, parameters=None,
         keys = [task_key(a, p, g, s) for a, p, g, s in
                 zip(tasks["alpha"], tasks["phi"], tasks["gdot"], tasks["seed"])]
     with h5py.File(path, "w") as f:
-        f.attrs["format"] = ARCHIVE_FORMAT
-        f.attrs["format_version"] = np.int32(1)
+        f.attrs["format"] = np.bytes_(ARCHIVE_FORMAT)
+        f.attrs["format_version"] = np.float64(1)
         for k, v in dict(code_version="synthetic", version="0.0.0", compiler="none",
-                         build_type="none", build_flags="", isa="none",
+                         build_type="none", build_flags="none", isa="none",
                          units="length 2 R_small = 1, energy k_e = 1, time t0 = 1 (k_d = 1)",
-                         created=now, last_update=now).items():
-            f.attrs[k] = v
+                         created=now, description="synthetic archive").items():
+            f.attrs[k] = np.bytes_(v)  # fixed-length strings, as the C++ writes them
+        f["last_update"] = np.float64(datetime.datetime.now().timestamp())
+        f["last_update"].attrs["units"] = np.bytes_("unix seconds")
         g = f.create_group("parameters")
         for k, v in params.items():
             g.attrs[k] = np.float64(v)
         t = f.create_group("tasks")
-        t["key"] = np.array([k.encode() for k in keys], dtype="S40")
+        t["key"] = np.array([k.encode() for k in keys], dtype="S64")
         for k in ("alpha", "phi", "gdot", "strain"):
             t[k] = np.asarray(tasks.get(k, np.full(T, 150.0)), dtype=np.float64)
         t["seed"] = np.asarray(tasks["seed"], dtype=np.int64)
@@ -146,9 +151,10 @@ def write_archive(path, tasks, names, value, error, converged, parameters=None,
             t[k] = np.asarray(tasks.get(k, np.full(T, 1000)), dtype=np.int64)
         for k in ("wall_seconds", "ns_per_particle_step", "updated"):
             t[k] = np.asarray(tasks.get(k, np.ones(T)), dtype=np.float64)
-        t["message"] = np.array([m.encode() for m in tasks.get("message", [""] * T)], dtype="S80")
+        t["message"] = np.array([m.encode() for m in tasks.get("message", [""] * T)],
+                                dtype="S256")
         a = f.create_group("averages")
-        a["name"] = np.array([n.encode() for n in names], dtype="S32")
+        a["name"] = np.array([n.encode() for n in names], dtype="S64")
         a["value"] = np.asarray(value, dtype=np.float64)
         a["error"] = np.asarray(error, dtype=np.float64)
         a["converged"] = np.asarray(converged, dtype=np.int8)
@@ -280,15 +286,26 @@ def demo_archive(path, alphas=(0.01, 4.0), seeds=(1, 2), gdots=(1e-4, 4e-5, 1e-5
     val[~fin], err[~fin], conv[~fin] = np.nan, np.nan, False
 
     meas = _demo_measurements(tasks, x, s2, th2, fss, z, rf, rng)
-    for k in meas:
-        if k not in ("vartheta_edges", "arc_edges", "theta_edges"):
-            meas[k][~fin] = np.nan
     ser = _demo_series(tasks, st, z, series_points, rng)
     final = _demo_final(tasks, N, rng)
+    unfinished_fill(~fin, meas, ser, final)
     write_archive(path, tasks, names, val, err, conv, parameters={"N": float(N),
                   "series_points": float(series_points)}, measurements=meas, series=ser,
                   final=final)
     return tasks, phi_J
+
+
+def unfinished_fill(rows, measurements, series, final):
+    """Give the slots `rows` (a mask) the fill values of a real archive's unfinished slots:
+    NaN everywhere (bin edges too), series length 0 and stride -1, no final configuration."""
+    for d in (measurements, series, final):
+        for k, v in d.items():
+            if k == "length":
+                v[rows] = 0
+            elif k == "stride":
+                v[rows] = -1
+            else:
+                v[rows] = np.nan
 
 
 def _demo_measurements(tasks, x, s2, th2, fss, z, rf, rng):
@@ -297,8 +314,9 @@ def _demo_measurements(tasks, x, s2, th2, fss, z, rf, rng):
     out = {k: np.zeros((T, n)) for k, n in [
         ("vartheta_edges", nb + 1), ("arc_edges", nb + 1), ("theta_edges", 91),
         ("P_theta", 90), ("P_theta_error", 90), ("S2", 2), ("theta2", 2), ("type_fractions", 3),
-        ("z_mean", 1), ("z_no_rattlers_mean", 1), ("rattler_fraction_mean", 1), ("totals", 9),
-        ("weight_all", 3), ("weight_nr", 3)]}
+        ("totals", 9), ("weight_all", 3), ("weight_nr", 3)]}
+    for k in ("z_mean", "z_no_rattlers_mean", "rattler_fraction_mean"):
+        out[k] = np.zeros(T)  # one number per task: [T], as in a real archive
     for tag in ("all", "nr"):
         for k, n in [("P_", nb), ("R_", nb)]:
             out[k + tag] = np.zeros((T, n))

@@ -22,7 +22,7 @@ def test_reads_tasks_and_averages(tmp_path):
     ds = archive.load([p])
     assert len(ds) == 8
     assert list(ds.names) == ["p", "sigma"]
-    assert ds.key[0] == "a1_p0.85_g0.0001_s1"
+    assert ds.key[0] == "a1_p0.85_g1e-04_s1"  # the C++ key format
     np.testing.assert_array_equal(ds.alpha, tasks["alpha"])
     assert ds.finished.sum() == 7
     # A failed task carries no values, whatever the file holds; its message is kept.
@@ -146,7 +146,7 @@ def test_task_result_input(tmp_path):
     small_archive(p1)
     write_task_result(p2, conv=0.0)
     ds = archive.load([p1, p2])
-    i = ds.find("a1_p0.85_g0.0001_s5")
+    i = ds.find("a1_p0.85_g1e-04_s5")
     assert ds.value("p")[i] == pytest.approx(0.0123) and not ds.converged("p")[i]
     assert ds.N[i] == 64
     np.testing.assert_allclose(ds.measurement("P_side_all", i), [0.3, 0.01])
@@ -164,3 +164,48 @@ def test_final_configuration_and_series(demo_path):
     assert s.size == 14 and np.all(np.isfinite(s))  # NaN padding removed by /series/length
     with pytest.raises(KeyError, match="no task 'a9_p0.1_g1_s1'"):
         ds.find("a9_p0.1_g1_s1")
+
+
+def test_task_keys_are_written_as_the_sweep_driver_writes_them():
+    # std::to_chars' shortest text, fixed or scientific whichever is shorter (fixed on a tie),
+    # as printed by a C++17 build for these values.
+    cases = {4e-4: "4e-04", 1e-3: "0.001", 0.85: "0.85", 0.8454: "0.8454", 1e-5: "1e-05",
+             1.0: "1", 0.0: "0", -0.0: "0", 150.0: "150", 1e6: "1e+06", 123456789.0: "123456789",
+             2.5e-7: "2.5e-07", 0.1 + 0.2: "0.30000000000000004", 1e21: "1e+21",
+             12345678901234567890.0: "12345678901234567168", 0.000123: "0.000123",
+             1e100: "1e+100"}
+    for v, text in cases.items():
+        assert archive.number_text(v) == text, v
+    assert archive.task_key(0.01, 0.8454, 1e-5, 3) == "a0.01_p0.8454_g1e-05_s3"
+    assert archive.task_key(1, 0.85, 0.001, 1) == "a1_p0.85_g0.001_s1"
+
+
+def test_real_layout_details(tmp_path):
+    """What the C++ writer does that a first reader could trip on: fixed-length NUL-padded
+    strings, a float64 format_version, /last_update as a dataset, one-number measurements of
+    shape [T], and unfinished slots filled with NaN, length 0 and stride -1."""
+    p = str(tmp_path / "a.h5")
+    tasks = synthetic.grid_tasks([1.0], [0.85], [1e-4, 1e-5], [1])
+    tasks["status"][1] = 2
+    tasks["message"] = ["", "stop asked by rank 0: checkpoint written at step 12400"]
+    meas = {"z_mean": np.array([4.5, 0.0]), "P_side_all": np.array([[0.3, 0.01], [0, 0]])}
+    series = {"strain": np.array([[1.0, 2.0, np.nan], [0, 0, 0]]),
+              "length": np.array([2, 0]), "stride": np.array([3, 0])}
+    final = {k: np.ones((2, 4)) for k in ("x", "y", "theta", "R", "A")}
+    final.update(L=np.array([10.0, 0.0]), gamma=np.array([0.1, 0.0]))
+    synthetic.unfinished_fill(tasks["status"] != 3, meas, series, final)
+    synthetic.write_archive(p, tasks, ["p"], [[0.01], [np.nan]], [[1e-4], [np.nan]], [[1], [0]],
+                            measurements=meas, series=series, final=final)
+    with h5py.File(p, "r") as f:
+        assert f["tasks/key"].dtype == np.dtype("S64") and f["tasks/message"].dtype == "S256"
+        assert f.attrs["format_version"].dtype == np.float64
+        assert f["last_update"].shape == () and f["series/stride"][1] == -1
+    ds = archive.load([p])
+    assert ds.message[1].startswith("stop asked by rank 0") and ds.status_name(1) == "stopped"
+    np.testing.assert_array_equal(ds.measurement("z_mean", 0), [4.5])
+    np.testing.assert_array_equal(ds.series("strain", 0), [1.0, 2.0])
+    assert ds.series("strain", 1).size == 0
+    assert ds.final_configuration(0)["L"] == 10.0
+    with pytest.raises(NotAnArchiveError, match=r"a1_p0.85_g1e-05_s1 \(stopped\) has no final "
+                                                r"configuration in .*a.h5' yet"):
+        ds.final_configuration(1)
