@@ -48,12 +48,13 @@ class Analysis:
                 fits, skipped = rheology_fits.hb_fits(self.sp, a, q, self.opt.hb_gdot_max)
                 self.hb[(q, a)] = (fits, skipped)
                 try:
-                    self.onset[(q, a)] = rheology_fits.onset_fit(a, fits)
+                    self.onset[(q, a)] = rheology_fits.onset_fit(a, fits, q)
                 except MissingDataError as e:
                     self.onset[(q, a)] = str(e)
         for a in self.opt.scaling_alphas:
             if self.no_data_reason(a):
-                self.scans[a] = self.no_data_reason(a)
+                self.scans[a] = (self.no_data_reason(a) + " (--scaling-alphas chooses the "
+                                 "alphas of the scaling fit)")
                 continue
             try:
                 self.scans[a] = scaling.scan(self.sp, a, self.opt.scaling_window,
@@ -71,6 +72,10 @@ class Analysis:
         if self.sp.where(alpha=alpha).size:
             return ""
         with_data = ", ".join(f"{x:g}" for x in self.sp.alphas()) or "none"
+        if not np.any(np.isclose(self.sp.alpha, alpha, rtol=1e-9, atol=0)):
+            there = ", ".join(f"{x:g}" for x in self.all_alphas())
+            return (f"alpha {alpha:g}: no tasks in the inputs (alphas there: {there}; with "
+                    f"data: {with_data})")
         return (f"alpha {alpha:g}: no finished tasks (alphas with data: {with_data})"
                 + self.sp.describe_unfinished(alpha=alpha))
 

@@ -276,6 +276,17 @@ def _nonzero_alpha(alpha):
         raise MissingDataError("alpha 0: contact locations are undefined for disks")
 
 
+def _oriented(alpha):
+    """Orientations mean nothing for disks: contact forces exert no torque on a disk, so every
+    disk turns rigidly with the host flow's vorticity (mean/spin = -1/2 exactly), S2 keeps the
+    value of the random start and theta2 only rotates (a real sweep's S2 at alpha 0 is the same
+    number in every task, with an error of 1e-16)."""
+    if alpha == 0:
+        raise MissingDataError("alpha 0: disks have no orientation that interactions change "
+                               "(they all turn with the flow's vorticity; S2 stays at its "
+                               "random initial value)")
+
+
 def _near_jamming_phi(an, alpha, gdot=None):
     pj = an.phi_J(alpha)
     if pj is None:
@@ -359,6 +370,7 @@ def cm_vs_phi(an, alpha):
 
 def s2_vs_phi(an, alpha):
     """Nematic order (companion paper): S2 and theta2 vs phi at each rate."""
+    _oriented(alpha)
     _need_measurement(an, "S2", "theta2")
     fig, ax = pl.figure(1, 2)
     rates = an.rates(alpha)
@@ -388,6 +400,7 @@ def s2_vs_phi(an, alpha):
 
 def ptheta_vs_phi(an, alpha):
     """Orientation distribution P(theta) of the spines at the lowest rate for each phi."""
+    _oriented(alpha)
     _need_measurement(an, "P_theta", "theta_edges")
     g = an.lowest_rate(alpha)
     pts = an.sp.where(alpha=alpha, gdot=g)
@@ -530,8 +543,9 @@ def _yield_vs_phi(an, quantity, sym):
     if not drawn:
         why = [r for a in alphas for _, r in an.hb.get((quantity, a), ([], []))[1]]
         raise MissingDataError(f"no alpha has a physical Herschel-Bulkley fit of {quantity} "
-                               f"(needs >= 4 rates <= {an.opt.hb_gdot_max:g} at one phi, and "
-                               f"{quantity}0 >= 0)" + (": " + "; ".join(why[:3]) if why else "")
+                               f"(needs >= 4 rates <= {an.opt.hb_gdot_max:g} at one phi, the "
+                               f"limit of --hb-gdot-max, and {quantity}0 >= 0)"
+                               + (": " + "; ".join(why[:3]) if why else "")
                                + (f"; and {len(why) - 3} more packings" if len(why) > 3 else ""))
     ax[0, 0].set_ylabel(rf"yield stress ${sym}_0$ " + pl.STRESS_UNIT)
     ax[0, 1].set_ylabel(r"HB exponent $n$" if quantity == "p" else r"HB exponent $n'$")
@@ -585,6 +599,20 @@ def phij_vs_alpha(an):
     return fig
 
 
+def _rate_title(gdot, used):
+    """Title of a figure at the fixed rate `gdot` that says which other rates it shows: a sweep
+    that did not simulate gdot at all (every point at a larger rate) must not look as if it
+    had."""
+    used = np.asarray(used, dtype=float)
+    other = ~np.isclose(used, gdot, rtol=1e-9)
+    larger = np.unique(used[other])
+    if larger.size == 0:
+        return pl.fmt_gdot(gdot)
+    rates = ", ".join(f"{g:g}" for g in larger)
+    head = pl.fmt_gdot(gdot) + (" not simulated" if other.all() else "")
+    return f"{head}; open: the smallest larger rate at that phi ({rates})"
+
+
 def _cross_alpha(an, name, gdot, ylabel, scale=None, logy=False, rel_too=True):
     _need(an, name)
     fig, ax = pl.figure(1, 2 if rel_too else 1)
@@ -592,10 +620,12 @@ def _cross_alpha(an, name, gdot, ylabel, scale=None, logy=False, rel_too=True):
     cols = pl.colors(len(alphas), "turbo")
     drawn = False
     missing_pj = []
+    all_used = []
     for k, a in enumerate(alphas):
         phi, est, used = an.at_fixed_rate(a, gdot, name)
         if phi.size == 0:
             continue
+        all_used += list(used)
         v, e = est.value, est.error
         if scale is not None:
             v, e = v * scale(used), e * scale(used)
@@ -608,10 +638,12 @@ def _cross_alpha(an, name, gdot, ylabel, scale=None, logy=False, rel_too=True):
             else:
                 missing_pj.append(a)
         for axis, xv in targets:
+            labelled = axis is not ax[0, 0]  # the legend is on the first panel
             for sel, filled in ((exact, True), (~exact, False)):
                 h = pl.errorbar(axis, xv[sel], v[sel], e[sel], est.converged[sel], color=cols[k],
                                 marker=pl.MARKERS[k % len(pl.MARKERS)], filled=filled,
-                                label=pl.fmt_alpha(a) if filled and axis is ax[0, 0] else None)
+                                label=None if labelled else pl.fmt_alpha(a))
+                labelled |= h is not None
                 drawn |= h is not None
     if not drawn:
         raise MissingDataError(f"no alpha has {name} at gdot >= {gdot:g}")
@@ -620,7 +652,7 @@ def _cross_alpha(an, name, gdot, ylabel, scale=None, logy=False, rel_too=True):
         if logy:
             axis.set_yscale("log")
     ax[0, 0].set_xlabel(pl.PHI_LABEL)
-    ax[0, 0].set_title(pl.fmt_gdot(gdot) + " (open: larger rate at that phi)", fontsize=7)
+    ax[0, 0].set_title(_rate_title(gdot, all_used), fontsize=6)
     if rel_too:
         ax[0, 1].set_xlabel(pl.PHI_REL_LABEL)
         pl.vline(ax[0, 1], 1.0)
@@ -661,16 +693,23 @@ def mu_vs_J_all(an):
     alphas = an.sp.alphas()
     cols = pl.colors(len(alphas), "turbo")
     drawn = False
+    all_used = []
     for k, al in enumerate(alphas):
         _, mu, used = an.at_fixed_rate(al, an.opt.gdot_compare, "mu")
         _, J, _ = an.at_fixed_rate(al, an.opt.gdot_compare, "J")
         if mu.value.size == 0:
             continue
         drawn = True
+        all_used += list(used)
         order = np.argsort(J.value)
+        m = pl.MARKERS[k % len(pl.MARKERS)]
         a.errorbar(J.value[order], mu.value[order], xerr=np.nan_to_num(J.error[order]),
-                   yerr=np.nan_to_num(mu.error[order]), color=cols[k],
-                   marker=pl.MARKERS[k % len(pl.MARKERS)], lw=0.8, label=pl.fmt_alpha(al))
+                   yerr=np.nan_to_num(mu.error[order]), color=cols[k], marker=m, lw=0.8,
+                   label=pl.fmt_alpha(al))
+        larger = ~np.isclose(used, an.opt.gdot_compare, rtol=1e-9)
+        if larger.any():  # open: a larger rate than the figure's (as in _cross_alpha)
+            a.plot(J.value[larger], mu.value[larger], ls="none", marker=m, mfc="white",
+                   mec=cols[k])
         bad = ~(mu.converged & J.converged)
         if bad.any():
             a.plot(J.value[bad], mu.value[bad], "o", ms=8, mfc="none", mec="red", mew=0.8,
@@ -678,7 +717,7 @@ def mu_vs_J_all(an):
     if not drawn:
         raise MissingDataError(f"no alpha has mu at gdot >= {an.opt.gdot_compare:g}")
     a.set_xscale("log"), a.set_xlabel(r"$J=\dot\gamma/p$"), a.set_ylabel(r"$\mu=\sigma/p$")
-    a.set_title(pl.fmt_gdot(an.opt.gdot_compare), fontsize=8)
+    a.set_title(_rate_title(an.opt.gdot_compare, all_used), fontsize=6)
     pl.legend(a, fontsize=6, ncol=2)
     return fig
 
@@ -741,6 +780,25 @@ def contact_fractions_vs_alpha(an):
     return fig
 
 
+def _need_positive_alpha(an):
+    """Figures across alpha > 0: say first when no alpha > 0 has data at all (a sweep stopped
+    before any spherocylinder task finished), before what else they would lack."""
+    if not any(a > 0 for a in an.sp.alphas()):
+        raise MissingDataError(_no_positive_alpha(an, []))
+
+
+def _no_positive_alpha(an, reasons):
+    """Why no alpha > 0 can be drawn: the phi_J reasons, or that no alpha > 0 has data."""
+    if reasons:
+        return "no alpha > 0 with phi_J: " + "; ".join(reasons)
+    with_data = ", ".join(f"{a:g}" for a in an.sp.alphas()) or "none"
+    waiting = np.flatnonzero(~an.ds.finished & (an.ds.alpha > 0))
+    shown = ", ".join(an.ds.describe_task(i) for i in waiting[:4])
+    more = f" and {waiting.size - 4} more" if waiting.size > 4 else ""
+    return (f"no alpha > 0 has finished tasks (alphas with data: {with_data})"
+            + (f"; not finished: {shown}{more}" if waiting.size else ""))
+
+
 def _lowest_near_jamming(an, alpha):
     g = an.lowest_rate(alpha)
     phi = _near_jamming_phi(an, alpha, g)
@@ -751,6 +809,7 @@ def _lowest_near_jamming(an, alpha):
 def pvartheta_pside(an):
     """Paper Fig. 24: (a) P(vartheta) for each alpha at phi ~ phi_J and the lowest rate,
     (b) P_side vs phi/phi_J at the lowest rate."""
+    _need_positive_alpha(an)
     _need_measurement(an, "P_all", "P_side_all", "vartheta_edges")
     fig, ax = pl.figure(1, 2)
     pts, labels, reasons = [], [], []
@@ -762,7 +821,7 @@ def pvartheta_pside(an):
         except MissingDataError as e:
             reasons.append(str(e))
     if not pts:
-        raise MissingDataError("no alpha > 0 with phi_J: " + "; ".join(reasons))
+        raise MissingDataError(_no_positive_alpha(an, reasons))
     _plot_P(an, ax[0, 0], pts, labels)
     ax[0, 0].set_ylabel(r"$\mathcal{P}(\vartheta)$ at $\phi\approx\phi_J$")
     pl.legend(ax[0, 0], fontsize=5)
@@ -789,11 +848,13 @@ def pvartheta_pside(an):
 
 def c2_vs_phi_all(an):
     """Paper Fig. 26: C2 and vartheta2 vs phi/phi_J for each alpha at its lowest rate."""
+    _need_positive_alpha(an)
     _need_measurement(an, "C_all", "vartheta_m_all")
     fig, ax = pl.figure(1, 2)
     alphas = [a for a in an.sp.alphas() if a > 0 and an.phi_J(a) is not None]
     if not alphas:
-        raise MissingDataError("no alpha > 0 with a phi_J")
+        raise MissingDataError(_no_positive_alpha(
+            an, [f"no phi_J: {an.phi_J_reason(a)}" for a in an.sp.alphas() if a > 0]))
     cols = pl.colors(len(alphas), "turbo")
     for k, a in enumerate(alphas):
         pj = an.phi_J(a)[0]
@@ -844,6 +905,7 @@ def r_at_half_pi(an, point):
 def r_vartheta(an):
     """Paper Fig. 27: (a) R(vartheta) for each alpha at phi ~ phi_J and the lowest rate,
     (b) R(pi/2) vs phi/phi_J."""
+    _need_positive_alpha(an)
     _need_measurement(an, "R_all", "P_all", "vartheta_edges", "arc_edges")
     fig, ax = pl.figure(1, 2)
     alphas = [a for a in an.sp.alphas() if a > 0]
@@ -855,7 +917,7 @@ def r_vartheta(an):
         except MissingDataError as e:
             reasons.append(str(e))
     if not pts:
-        raise MissingDataError("no alpha > 0 with phi_J: " + "; ".join(reasons))
+        raise MissingDataError(_no_positive_alpha(an, reasons))
     _plot_P(an, ax[0, 0], pts, labels, name="R_all")
     ax[0, 0].set_yscale("linear")
     ax[0, 0].set_ylabel(r"force ratio $\mathcal{R}(\vartheta)$")
@@ -913,7 +975,8 @@ def _build_one(k):
 
     an, outdir, todo = _SHARED["an"], _SHARED["outdir"], _SHARED["todo"]
     name, fn, alpha = todo[k]
-    if alpha is not None and an.no_data_reason(alpha):
+    # (The scaling figures give the scan's own reason, which names --scaling-alphas.)
+    if alpha is not None and fn not in dict(SCALING).values() and an.no_data_reason(alpha):
         return name, None, an.no_data_reason(alpha)
     try:
         fig = fn(an) if alpha is None else fn(an, alpha)

@@ -198,6 +198,7 @@ def hb_fits(sp, alpha, quantity="p", gdot_max=1e-4, min_rates=4):
             skipped.append((phi, f"alpha {alpha:g}, phi {phi:g}: {p.size} finished strain rates"
                                  f" <= {gdot_max:g}, {ok.sum()} of them with a value and an "
                                  f"error > 0 (need {min_rates})"
+                                 + _rates_above(sp, alpha, phi, gdot_max)
                                  + sp.describe_unfinished(alpha=alpha, phi=phi)))
             continue
         order = np.argsort(sp.gdot[p][ok])
@@ -205,6 +206,16 @@ def hb_fits(sp, alpha, quantity="p", gdot_max=1e-4, min_rates=4):
         v, e, c = est.value[ok][order], est.error[ok][order], est.converged[ok][order]
         fits.append(HBFit(alpha, phi, quantity, herschel_bulkley(g, v, e), g, v, e, c))
     return fits, skipped
+
+
+def _rates_above(sp, alpha, phi, gdot_max):
+    """'; finished above that limit: 0.0004, 0.001' or '' -- a sweep of fast rates only has
+    data here that the limit leaves out, and the message should say so."""
+    p = sp.where(alpha=alpha, phi=phi)
+    above = np.unique(sp.gdot[p][sp.gdot[p] > gdot_max * (1 + 1e-9)])
+    if above.size == 0:
+        return ""
+    return "; finished above that limit: " + ", ".join(f"{g:g}" for g in above)
 
 
 @dataclass
@@ -220,10 +231,13 @@ class OnsetFit:
     n_unconverged: int
 
 
-def onset_fit(alpha, fits):
-    """phi_J from the physical fits among `fits` (all of one alpha and quantity)."""
+def onset_fit(alpha, fits, quantity=None):
+    """phi_J from the physical fits among `fits` (all of one alpha and quantity).
+
+    `quantity` names the stress in the message when there are no fits to take it from (a sweep
+    without low rates has none for sigma either, and "phi_J from p0" would then be wrong)."""
     phys = [f for f in fits if f.physical]
-    q = fits[0].quantity if fits else "p"
+    q = quantity or (fits[0].quantity if fits else "p")
     if len(phys) < 4:
         raise MissingDataError(
             f"alpha {alpha:g}: phi_J from {q}0 needs >= 4 packings with a physical "

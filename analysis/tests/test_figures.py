@@ -11,6 +11,7 @@ from sphero_analysis.analysis import Analysis
 from sphero_analysis.tables import read_csv
 
 DISK_CONTACT_FIGURES = {"Pvartheta_vs_gdot_a0", "Pvartheta_vs_phi_a0", "Cm_vs_phi_a0"}
+DISK_ORIENTATION_FIGURES = {"S2_vs_phi_a0", "Ptheta_vs_phi_a0"}
 
 
 def is_png(path):
@@ -38,9 +39,13 @@ def test_every_figure_and_table(demo_path, tmp_path, capsys):
             assert not os.path.exists(png)
             assert f"{name}: skipped: alpha 0: contact locations are undefined for disks" in text
             continue
+        if name in DISK_ORIENTATION_FIGURES:
+            assert not os.path.exists(png)
+            assert f"{name}: skipped: alpha 0: disks have no orientation" in text
+            continue
         assert os.path.getsize(png) > 1000 and is_png(png), name
         assert os.path.getsize(pdf) > 1000 and is_pdf(pdf), name
-    assert f"figures: {len(planned) - 3} written, 3 skipped" in text
+    assert f"figures: {len(planned) - 5} written, 5 skipped" in text
     assert f"[1/{len(planned)}] p_etap_vs_phi_a0: wrote" in text  # progress
     # The unfinished task is named.
     assert "1 unfinished task(s) left out: a4_p0.9466_g1e-06_s2 (running, demo.h5)" in text
@@ -77,7 +82,8 @@ def test_missing_measurements_and_rates_are_named(tmp_path, capsys):
     assert "Cm_vs_phi_a1: skipped: needs /measurements/contacts/C_all, vartheta_m_all" in text
     assert "p0_n_vs_phi: skipped: no alpha has a physical Herschel-Bulkley fit of p (needs >= 4 "\
         "rates" in text
-    assert "scaling_scan_a4: skipped: alpha 4: no finished tasks (alphas with data: 1)" in text
+    assert "scaling_scan_a4: skipped: alpha 4: no tasks in the inputs (alphas there: 1; with " \
+        "data: 1) (--scaling-alphas chooses the alphas of the scaling fit)" in text
     assert os.path.getsize(os.path.join(out, "p_etap_vs_phi_a1.png")) > 1000
     hb = read_csv(os.path.join(out, "hb_p.csv"))
     assert all("2 finished strain rates <= 0.0001" in r["status"] for r in hb)
@@ -136,3 +142,52 @@ def test_r_at_half_pi_weights_the_two_middle_flat_bins(demo_path):
     w = P.value[[k - 1, k]] * arc[[k - 1, k]]
     v, e, conv = figure_set.r_at_half_pi(an, p)
     assert v == pytest.approx(np.sum(w * R.value[[k - 1, k]]) / w.sum())
+
+
+def test_a_sweep_stopped_early(tmp_path, capsys):
+    """Fast rates only, one alpha not started and a state point with no finished task (a real
+    sweep stopped with -max_hours): tables and figures are written, and every skip says what
+    is missing."""
+    path = str(tmp_path / "early.h5")
+    tasks = synthetic.grid_tasks([0.0, 1.0], [0.82, 0.86], [1e-2, 2e-2], [1])
+    tasks["status"][tasks["alpha"] == 1.0] = 0
+    tasks["status"][:2] = 2  # alpha 0, phi 0.82: both rates stopped
+    g, phi = tasks["gdot"], tasks["phi"]
+    p = 0.02 * (1 + 10 * (phi - 0.8)) * (g / 1e-2) ** 0.5
+    truth = {"p": p, "sigma": 0.3 * p, "mu": np.full(8, 0.3), "J": g / p, "eta": 0.3 * p / g,
+             "eta_p": p / g, "theta_minus": np.full(8, 40.0)}
+    synthetic.simple_archive(path, tasks, truth, rel_noise=0.01)
+    out = str(tmp_path / "figs")
+    assert figures.main([path, "-o", out]) == 0
+    text = capsys.readouterr().out
+    rows = read_csv(os.path.join(out, "statepoints.csv"))
+    assert len(rows) == 8 and sum(r["tasks"] == "0" for r in rows) == 6
+    hb = {(r["alpha"], r["phi"]): r["status"] for r in read_csv(os.path.join(out, "hb_p.csv"))}
+    assert "0 finished strain rates <= 0.0001, 0 of them with a value and an error > 0 (need " \
+        "4); finished above that limit: 0.01, 0.02" in hb[("0", "0.86")]
+    assert "not finished: a0_p0.82_g0.01_s1 (stopped, early.h5)" in hb[("0", "0.82")]
+    assert "alpha 0: phi_J from sigma0 needs >= 4 packings" in text
+    assert "p0_n_vs_phi: skipped: no alpha has a physical Herschel-Bulkley fit of p (needs >= 4 " \
+        "rates <= 0.0001 at one phi, the limit of --hb-gdot-max" in text
+    assert "R_vartheta: skipped: no alpha > 0 has finished tasks (alphas with data: 0); not " \
+        "finished: a1_p0.82_g0.01_s1 (pending, early.h5)" in text
+    assert "C2_vs_phi_all: skipped: no alpha > 0 has finished tasks" in text
+    for name in ("p_etap_vs_phi_a0", "theta_minus_vs_phi_a0", "etap_vs_phi_all",
+                 "theta_minus_all", "mu_vs_J_all"):
+        assert os.path.getsize(os.path.join(out, name + ".png")) > 1000, name
+
+
+def test_cross_alpha_figures_name_the_rates_they_show(tmp_path):
+    """Without the figure's rate in the sweep every point is at a larger one: each alpha still
+    gets its legend entry and the title says that the rate was not simulated."""
+    path = str(tmp_path / "fast.h5")
+    tasks = synthetic.grid_tasks([0.0, 1.0], [0.82, 0.86], [1e-2, 2e-2], [1])
+    p = 0.02 + tasks["gdot"]
+    synthetic.simple_archive(path, tasks, {"p": p, "eta_p": p / tasks["gdot"]}, rel_noise=0.01)
+    an = Analysis(archive.load([path]), log=lambda *a: None)
+    fig = figure_set.etap_vs_phi_all(an)
+    ax = fig.axes[0]
+    labels = ax.get_legend_handles_labels()[1]
+    assert r"$\alpha=0$" in labels and r"$\alpha=1$" in labels
+    assert "not simulated; open: the smallest larger rate at that phi (0.01)" in ax.get_title()
+    figure_set.pl.plt.close(fig)
