@@ -1,51 +1,113 @@
 #!/usr/bin/python3
-"""Print the parameters and averages (with errors) of one sphero-run result file.
+"""Print the parameters and averages (with errors) of one task: a sphero-run result file, or
+one task of a sweep archive.
 
 Usage: show_result.py RESULT.h5 [QUANTITY ...]
+       show_result.py ARCHIVE.h5 --task KEY [QUANTITY ...]
 """
+import os
 import sys
 
-import h5py
-import numpy as np
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import h5py  # noqa: E402
+import numpy as np  # noqa: E402
+
+from sphero_analysis import archive  # noqa: E402
+from sphero_analysis.errors import AnalysisError  # noqa: E402
 
 MAIN = ["p", "sigma_xy", "sigma", "theta_minus", "N1", "mu", "eta", "eta_p", "J",
         "mean/energy", "mean/z", "mean/z_no_rattlers", "mean/rattler_fraction",
         "mean/frac_side_side", "mean/s2", "theta2", "mean/spin"]
 
 
+def _text(v):
+    return v.decode() if isinstance(v, (bytes, np.bytes_)) else str(v)
+
+
+def _print_averages(names, value, error, converged, want):
+    for q in want:
+        if q not in names:
+            print(f"  {q:>14s}: not in file")
+            continue
+        k = names.index(q)
+        flag = "" if converged[k] else "  (error not converged)"
+        print(f"  {q:>14s} = {value[k]: .6g} +- {error[k]:.2g}{flag}")
+
+
+def show_result_file(path, f, want):
+    par = f["parameters"].attrs
+    print(f"{path}: code {_text(f.attrs['code_version'])}")
+    print("  " + ", ".join(f"{k} = {par[k]:g}" for k in
+                          ("alpha", "phi", "gdot", "seed", "N", "strain", "transient")))
+    run = f["run"].attrs
+    print(f"  steps {int(run['steps'])}, samples {int(run['samples'])}, "
+          f"list builds {int(run['list_builds'])}, wall {run['wall_seconds']:.1f} s")
+    av = f["averages"]
+    names = [_text(n) for n in av["name"][:]]
+    _print_averages(names, av["value"][:], av["error"][:], av["converged"][:], want)
+
+
+def show_archive_task(path, key, want):
+    """One slot of an archive, read through the analysis reader (so that an unfinished slot
+    says what it is instead of printing its NaN fill values)."""
+    ds = archive.load([path])
+    try:
+        i = ds.find(key)
+    except KeyError as e:
+        raise AnalysisError(str(e.args[0])) from None
+    src = ds.sources[0]
+    print(f"{path}: task {key}, code {src.attrs.get('code_version', '?')}")
+    par = src.parameters
+    print(f"  alpha = {ds.alpha[i]:g}, phi = {ds.phi[i]:g}, gdot = {ds.gdot[i]:g}, seed = "
+          f"{int(ds.seed[i])}, N = {par.get('N', np.nan):g}, strain = {ds.strain[i]:g}, "
+          f"transient = {par.get('transient', np.nan):g}")
+    if not ds.finished[i]:
+        why = f": {ds.message[i]}" if ds.message[i] else ""
+        print(f"  {ds.status_name(i)}{why}; no averages until it is finished")
+        return
+    print(f"  samples {int(ds.samples[i])}")
+    _print_averages(ds.names, [ds.value(q)[i] for q in ds.names],
+                    [ds.error(q)[i] for q in ds.names], [ds.converged(q)[i] for q in ds.names],
+                    want)
+
+
 def main(argv):
-    if len(argv) < 2:
+    args = list(argv[1:])
+    key = None
+    if "--task" in args:
+        k = args.index("--task")
+        if k + 1 >= len(args):
+            print("show_result: --task needs a task key", file=sys.stderr)
+            return 2
+        key = args[k + 1]
+        del args[k:k + 2]
+    if not args:
         print(__doc__.strip(), file=sys.stderr)
         return 2
-    path = argv[1]
+    path, want = args[0], args[1:] or MAIN
     try:
         f = h5py.File(path, "r")
     except OSError as e:
         print(f"show_result: cannot open '{path}': {e}", file=sys.stderr)
         return 1
     with f:
-        if f.attrs.get("format", b"") not in (b"sphero-task-result", "sphero-task-result"):
-            print(f"show_result: '{path}' is not a sphero task result", file=sys.stderr)
-            return 1
-        par = f["parameters"].attrs
-        code = f.attrs["code_version"]
-        code = code.decode() if isinstance(code, bytes) else code
-        print(f"{path}: code {code}")
-        print("  " + ", ".join(f"{k} = {par[k]:g}" for k in
-                              ("alpha", "phi", "gdot", "seed", "N", "strain", "transient")))
-        run = f["run"].attrs
-        print(f"  steps {int(run['steps'])}, samples {int(run['samples'])}, "
-              f"list builds {int(run['list_builds'])}, wall {run['wall_seconds']:.1f} s")
-        av = f["averages"]
-        names = [n.decode() if isinstance(n, bytes) else n for n in av["name"][:]]
-        want = argv[2:] or MAIN
-        for q in want:
-            if q not in names:
-                print(f"  {q:>14s}: not in file")
-                continue
-            k = names.index(q)
-            flag = "" if av["converged"][k] else "  (error not converged)"
-            print(f"  {q:>14s} = {av['value'][k]: .6g} +- {av['error'][k]:.2g}{flag}")
+        fmt = _text(f.attrs.get("format", b""))
+        if fmt == archive.RESULT_FORMAT:
+            show_result_file(path, f, want)
+            return 0
+    if fmt != archive.ARCHIVE_FORMAT:
+        print(f"show_result: '{path}' is not a sphero task result", file=sys.stderr)
+        return 1
+    if key is None:
+        print(f"show_result: '{path}' is a sweep archive, not a sphero task result: name one of "
+              f"its tasks with --task KEY (sphero-archive show lists them)", file=sys.stderr)
+        return 1
+    try:
+        show_archive_task(path, key, want)
+    except AnalysisError as e:
+        print(f"show_result: {e}", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -1,4 +1,6 @@
 """show_result.py keeps working on task results."""
+import numpy as np
+
 import show_result
 from test_archive import write_task_result
 
@@ -13,6 +15,22 @@ def test_prints_averages_and_flags(tmp_path, capsys):
     assert "mu =  0.1 +- 0.001" in out and "sigma: not in file" in out
 
 
-def test_refuses_an_archive(demo_path, capsys):
+def test_an_archive_needs_a_task(demo_path, capsys):
     assert show_result.main(["show_result.py", demo_path]) == 1
-    assert "is not a sphero task result" in capsys.readouterr().err
+    assert "is a sweep archive, not a sphero task result: name one of its tasks with --task " \
+        "KEY" in capsys.readouterr().err
+
+
+def test_one_task_of_an_archive(demo_path, capsys):
+    from sphero_analysis import archive
+
+    ds = archive.load([demo_path])
+    i = int(np.flatnonzero(ds.finished)[0])
+    assert show_result.main(["show_result.py", demo_path, "--task", ds.key[i], "p"]) == 0
+    out = capsys.readouterr().out
+    assert f"task {ds.key[i]}" in out and f"p = {ds.value('p')[i]: .6g}" in out
+    j = int(np.flatnonzero(~ds.finished)[0])
+    assert show_result.main(["show_result.py", demo_path, "--task", ds.key[j]]) == 0
+    assert "running; no averages until it is finished" in capsys.readouterr().out
+    assert show_result.main(["show_result.py", demo_path, "--task", "a7_p1_g1_s1"]) == 1
+    assert "no task 'a7_p1_g1_s1'" in capsys.readouterr().err
