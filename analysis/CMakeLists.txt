@@ -23,6 +23,9 @@ foreach(_t ${_sphero_py_tests})
   add_test(NAME analysis_${_name}
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${_t}
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  # The executables for the tests that run a real sweep (test_real_sweep.py).
   set_tests_properties(analysis_${_name} PROPERTIES LABELS "unit;analysis" TIMEOUT 300
-                       ENVIRONMENT "MPLBACKEND=Agg;MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mpl")
+                       ENVIRONMENT "MPLBACKEND=Agg;MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mpl;\
+SPHERO_SWEEP_EXE=$<TARGET_FILE:sphero-sweep>;SPHERO_ARCHIVE_EXE=$<TARGET_FILE:sphero-archive>;\
+MPIEXEC=${MPIEXEC_EXECUTABLE}")
 endforeach()
