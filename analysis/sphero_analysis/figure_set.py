@@ -610,7 +610,7 @@ def _rate_title(gdot, used):
         return pl.fmt_gdot(gdot)
     rates = ", ".join(f"{g:g}" for g in larger)
     head = pl.fmt_gdot(gdot) + (" not simulated" if other.all() else "")
-    return f"{head}; open: the smallest larger rate at that phi ({rates})"
+    return f"{head}\nopen: the smallest larger rate at that phi ({rates})"
 
 
 def _cross_alpha(an, name, gdot, ylabel, scale=None, logy=False, rel_too=True):
@@ -709,7 +709,7 @@ def mu_vs_J_all(an):
         larger = ~np.isclose(used, an.opt.gdot_compare, rtol=1e-9)
         if larger.any():  # open: a larger rate than the figure's (as in _cross_alpha)
             a.plot(J.value[larger], mu.value[larger], ls="none", marker=m, mfc="white",
-                   mec=cols[k])
+                   mec=cols[k], zorder=2.2)  # above the errorbar's own markers (2.1)
         bad = ~(mu.converged & J.converged)
         if bad.any():
             a.plot(J.value[bad], mu.value[bad], "o", ms=8, mfc="none", mec="red", mew=0.8,

@@ -83,7 +83,7 @@ def test_missing_measurements_and_rates_are_named(tmp_path, capsys):
     assert "p0_n_vs_phi: skipped: no alpha has a physical Herschel-Bulkley fit of p (needs >= 4 "\
         "rates" in text
     assert "scaling_scan_a4: skipped: alpha 4: no tasks in the inputs (alphas there: 1; with " \
-        "data: 1) (--scaling-alphas chooses the alphas of the scaling fit)" in text
+        "data: 1); --scaling-alphas chooses the alphas of the scaling fit" in text
     assert os.path.getsize(os.path.join(out, "p_etap_vs_phi_a1.png")) > 1000
     hb = read_csv(os.path.join(out, "hb_p.csv"))
     assert all("2 finished strain rates <= 0.0001" in r["status"] for r in hb)
@@ -189,5 +189,5 @@ def test_cross_alpha_figures_name_the_rates_they_show(tmp_path):
     ax = fig.axes[0]
     labels = ax.get_legend_handles_labels()[1]
     assert r"$\alpha=0$" in labels and r"$\alpha=1$" in labels
-    assert "not simulated; open: the smallest larger rate at that phi (0.01)" in ax.get_title()
+    assert "not simulated\nopen: the smallest larger rate at that phi (0.01)" in ax.get_title()
     figure_set.pl.plt.close(fig)
