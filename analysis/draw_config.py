@@ -2,7 +2,7 @@
 """Draw a configuration snapshot: spherocylinders to scale in the sheared cell.
 
 Usage:
-  draw_config.py ARCHIVE --task KEY [-o OUT.png] [--color size|contacts] [--forces]
+  draw_config.py ARCHIVE --task KEY [-o OUT.png] [--color size|contacts] [--forces] [--dpi D]
   draw_config.py CONFIG.txt [-o OUT.pdf] ...          (a sphero text configuration)
   draw_config.py RESULT.h5 [...]                        (a sphero-run result: its .final.txt)
 
@@ -50,6 +50,8 @@ def main(argv=None):
     p.add_argument("--color", choices=("size", "contacts"), default="size",
                    help="colour particles by size or by touching neighbours")
     p.add_argument("--forces", action="store_true", help="draw the contact-force network")
+    p.add_argument("--dpi", type=float, default=150,
+                   help="PNG resolution (default 150; lower for a smaller file)")
     a = p.parse_args(sys.argv[1:] if argv is None else argv)
     try:
         conf, label = load_configuration(a.input, a.task)
@@ -64,7 +66,7 @@ def main(argv=None):
               f"drawn but get no force", file=sys.stderr)
     out = a.output or (os.path.splitext(os.path.basename(label))[0] + ".png")
     fig.tight_layout()
-    fig.savefig(out)
+    fig.savefig(out, dpi=a.dpi)
     plotting.plt.close(fig)
     n = len(conf["x"])
     print(f"{out}: {n} particles, {int((~pairs['crossed']).sum())} touching pairs "

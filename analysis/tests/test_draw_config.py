@@ -76,3 +76,15 @@ def test_demo_archive_command(tmp_path, capsys):
     assert demo_archive.main([out, "--alphas", "1", "--seeds", "1", "--N", "16"]) == 0
     assert "alpha 1: 0.8915" in capsys.readouterr().out
     assert len(archive.load([out])) == 50
+
+
+def test_dpi_sets_the_png_size(demo_path, tmp_path):
+    import matplotlib.image as mpimg
+
+    ds = archive.load([demo_path])
+    key = ds.key[ds.finished][0]
+    small, big = str(tmp_path / "s.png"), str(tmp_path / "b.png")
+    assert draw_config.main([demo_path, "--task", key, "-o", small, "--dpi", "40"]) == 0
+    assert draw_config.main([demo_path, "--task", key, "-o", big, "--dpi", "80"]) == 0
+    hs, hb = mpimg.imread(small).shape[0], mpimg.imread(big).shape[0]
+    assert abs(hb - 2 * hs) <= 2
