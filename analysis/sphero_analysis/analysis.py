@@ -53,8 +53,8 @@ class Analysis:
                     self.onset[(q, a)] = str(e)
         for a in self.opt.scaling_alphas:
             if self.no_data_reason(a):
-                self.scans[a] = (self.no_data_reason(a) + " (--scaling-alphas chooses the "
-                                 "alphas of the scaling fit)")
+                self.scans[a] = (self.no_data_reason(a) + "; --scaling-alphas chooses the "
+                                 "alphas of the scaling fit")
                 continue
             try:
                 self.scans[a] = scaling.scan(self.sp, a, self.opt.scaling_window,
