@@ -66,6 +66,9 @@ def main(argv=None):
         return 1
     fin = int(ds.finished.sum())
     print(f"read {len(ds)} tasks ({fin} finished) from {len(ds.sources)} input(s)")
+    if fin < len(ds):
+        for line in archive.status_counts(ds):
+            print(f"  {line}")
     for n in ds.notes:
         print(f"note: {n}")
     opt = Options(hb_gdot_max=a.hb_gdot_max, gdot_compare=a.gdot_compare,

@@ -263,6 +263,19 @@ class Dataset:
         return int(hits[0])
 
 
+def status_counts(ds):
+    """One line per input, 'part.h5: 24 tasks: 2 finished, 2 stopped, 20 pending', for a sweep
+    that is still running or was stopped (tasks dropped as repeats are not counted)."""
+    lines = []
+    for s, src in enumerate(ds.sources):
+        st = ds.status[ds.source == s]
+        parts = [f"{int(np.sum(st == code))} {name}" for code, name in
+                 sorted(STATUS_NAMES.items(), key=lambda kv: (kv[0] != FINISHED, kv[0]))
+                 if np.any(st == code)]
+        lines.append(f"{os.path.basename(src.path)}: {st.size} tasks: {', '.join(parts)}")
+    return lines
+
+
 def _read_archive(path, f):
     for d in _REQUIRED:
         if d not in f:

@@ -209,3 +209,9 @@ def test_real_layout_details(tmp_path):
     with pytest.raises(NotAnArchiveError, match=r"a1_p0.85_g1e-05_s1 \(stopped\) has no final "
                                                 r"configuration in .*a.h5' yet"):
         ds.final_configuration(1)
+
+
+def test_status_counts_per_input(tmp_path):
+    p = str(tmp_path / "a.h5")
+    small_archive(p)
+    assert archive.status_counts(archive.load([p])) == ["a.h5: 8 tasks: 7 finished, 1 failed"]

@@ -205,6 +205,10 @@ def test_a_stopped_extension(sweep, tmp_path, capsys):
     assert figures.main([path, "-o", out, "--tables-only"]) == 0
     text = capsys.readouterr().out
     assert f"{waiting.size} unfinished task(s) left out: {ds.describe_task(waiting[0])}" in text
+    counts = ", ".join(f"{np.sum(ds.status == c)} {n}" for c, n in
+                       ((3, "finished"), (0, "pending"), (1, "running"), (2, "stopped"))
+                       if np.any(ds.status == c))
+    assert f"  ext.h5: 12 tasks: {counts}\n" in text and counts.startswith("8 finished, ")
     rows = read_csv(os.path.join(out, "statepoints.csv"))
     assert len(rows) == 12
     assert sum(r["tasks"] == "0" for r in rows) == waiting.size
