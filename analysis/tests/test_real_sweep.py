@@ -63,8 +63,8 @@ def run_sweep(workdir, output, options, ranks=3):
 @pytest.fixture(scope="module")
 def sweep(tmp_path_factory):
     """The finished archive and its stopped extension (a copy grown by 4 tasks)."""
-    tools = [tool(n) for n in TOOLS]  # fail first, and clearly, when one is missing
-    assert tools
+    for name in TOOLS:  # fail first, and clearly, when one is missing
+        tool(name)
     d = tmp_path_factory.mktemp("sweep")
     r = run_sweep(d, "small.h5", SWEEP)
     if r.returncode != 0:
