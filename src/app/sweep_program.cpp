@@ -453,7 +453,7 @@ class Master {
     const Scheduler::Counts& c = sched_.counts();
     const double s = seconds();
     const double rate = s > 0 ? particle_steps_ / s : 0;
-    say("%s: tasks %zu finished, %zu running, %zu failed, %zu pending of %zu; %.3g "
+    say("%s: tasks %zu finished, %zu running, %zu failed, %zu to run of %zu; %.3g "
         "particle-steps/s on %d worker%s; left about %s",
         local_clock_text().c_str(), c.finished + setup_.finished, c.running,
         c.failed + setup_.failed, c.pending, plan_.size(), rate, workers_, workers_ == 1 ? "" : "s",
