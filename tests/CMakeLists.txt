@@ -30,3 +30,14 @@ sphero_add_tests(sweep sphero_sweep unit)
 sphero_add_tests(io sphero_io unit)
 sphero_add_tests(app sphero_app unit)
 sphero_add_tests(validation sphero_app validation)
+
+# The jobs/ scripts on a real one-node SLURM that the test installs (apt-get, when missing) and
+# starts on loopback; it is skipped (exit 77) where that cannot be done. It takes minutes, so it
+# is labelled "validation" as well as "slurm": the default suite (ctest -LE validation) leaves it
+# out, `ctest -L slurm` runs it alone (.ci/run does, after the default suite).
+add_test(NAME slurm_jobs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/test_jobs.sh)
+set_tests_properties(slurm_jobs PROPERTIES
+  LABELS "slurm;validation"
+  SKIP_RETURN_CODE 77
+  TIMEOUT 900
+  ENVIRONMENT "SPHERO_SWEEP=$<TARGET_FILE:sphero-sweep>;SPHERO_ARCHIVE_TOOL=$<TARGET_FILE:sphero-archive>;SPHERO_RUN_PROGRAM=$<TARGET_FILE:sphero-run>;SPHERO_MPIEXEC=${MPIEXEC_EXECUTABLE};SPHERO_PYTHON=${Python3_EXECUTABLE}")
