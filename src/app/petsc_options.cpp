@@ -28,8 +28,25 @@ void refuse_unused_options() {
   for (PetscInt k = 0; k < n; ++k) {
     const std::string name = names[k];
     // PETSc's own run-time options are not ours to refuse.
-    if (name == "no_signal_handler" || name == "options_left" || name == "help" ||
-        name.rfind("malloc", 0) == 0 || name.rfind("log", 0) == 0)
+    static const char* const kPetsc[] = {"no_signal_handler",
+                                         "options_left",
+                                         "options_view",
+                                         "options_monitor",
+                                         "options_monitor_cancel",
+                                         "help",
+                                         "version",
+                                         "info",
+                                         "memory_view",
+                                         "fp_trap",
+                                         "petsc_sleep",
+                                         "tmp",
+                                         "shared_tmp",
+                                         "not_shared_tmp",
+                                         "get_total_flops"};
+    bool petsc = false;
+    for (const char* p : kPetsc) petsc = petsc || name == p;
+    if (petsc || name.rfind("malloc", 0) == 0 || name.rfind("log_", 0) == 0 ||
+        name.rfind("on_error_", 0) == 0 || name.rfind("device_", 0) == 0)
       continue;
     m << (unknown++ ? ", " : "") << "-" << name << (values[k] ? std::string(" ") + values[k] : "");
   }

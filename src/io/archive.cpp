@@ -887,8 +887,22 @@ std::size_t rebuild_archive(const std::string& path, const std::string& task_dir
     const std::string result = task_result_path(task_dir, key);
     const std::string chk = result + ".chk";
     std::optional<Checkpoint> ck;
-    if (fs::exists(chk) || fs::exists(previous_path(chk))) ck = find_checkpoint(chk);
-    if (!ck) continue;  // a result file without its checkpoint: not one of a sweep's tasks
+    if (!fs::exists(chk) && !fs::exists(previous_path(chk))) continue;  // not a sweep task's
+    try {
+      ck = find_checkpoint(chk);
+    } catch (const Error&) {
+      // Unreadable: a planned task is kept as stopped, so that its session reports the damage
+      // (and the task fails with that message); anything else is left out.
+      for (const ArchiveTask& t : planned)
+        if (t.key == key) {
+          Found f;
+          f.row = t;
+          f.row.state = TaskState::Stopped;
+          found[key] = f;
+        }
+      continue;
+    }
+    if (!ck) continue;
     Found f;
     f.row = archive_task(key, ck->params);
     f.row.steps = ck->state.dyn.step;

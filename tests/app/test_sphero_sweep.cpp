@@ -441,7 +441,9 @@ TEST_F(SpheroSweep, ExtendingAFinishedSweepAddsTasksWithoutTouchingFinishedOnes)
 
 TEST_F(SpheroSweep, TheDryRunPrintsTheTaskTableAndWritesNothing) {
   const Outcome o =
-      run_sweep(small_sweep() + Args{"-dry_run", "-speed_ns", "40", "-ranks", "5"}, "dry", 0);
+      // PETSc's own options (-options_view) are PETSc's, not a typo.
+      run_sweep(small_sweep() + Args{"-dry_run", "-speed_ns", "40", "-ranks", "5", "-options_view"},
+                "dry", 0);
   ASSERT_EQ(o.code, kSweepOk) << o.out;
   for (const char* s : {"a0_p0.8_g0.01_s1", "a1_p0.8_g0.005_s1", "expected wall time", "4 workers",
                         "40.0 ns per particle-step"})

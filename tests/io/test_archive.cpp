@@ -285,6 +285,10 @@ TEST_F(Archive, RebuiltFromTaskFilesItHoldsTheSameData) {
     run.advance(700);
     write_checkpoint(task_result_path(dir, "t1") + ".chk", p1, run.state(), provenance());
   }
+  // Task 2's only checkpoint is garbage: kept as stopped (its session will report the damage).
+  test::spit(task_result_path(dir, "t2") + ".chk", "not a checkpoint");
+  // A result file without a checkpoint is not a sweep task's: left out.
+  test::spit(task_result_path(dir, "stray"), "x");
   const std::string path = file("rebuilt.h5");
   EXPECT_EQ(rebuild_archive(path, dir, spec, planned), 1u);
   const ArchiveHeader h = read_archive_header(path);
@@ -292,7 +296,7 @@ TEST_F(Archive, RebuiltFromTaskFilesItHoldsTheSameData) {
   EXPECT_EQ(h.tasks[0].state, TaskState::Finished);
   EXPECT_EQ(h.tasks[1].state, TaskState::Stopped);
   EXPECT_EQ(h.tasks[1].steps, 700);
-  EXPECT_EQ(h.tasks[2].state, TaskState::Pending);
+  EXPECT_EQ(h.tasks[2].state, TaskState::Stopped);
 
   const std::string direct = file("direct.h5");
   create_archive(direct, spec, planned);
