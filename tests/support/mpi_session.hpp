@@ -9,6 +9,13 @@
 
 #include <string>
 
+// Open MPI keeps allocations of its own to the exit, which LeakSanitizer reports from frames it
+// cannot name (as for the app tests, tests/CMakeLists.txt): in a test program that starts MPI,
+// leak reports are off (also while ctest lists its tests). Used only by sanitizer builds.
+extern "C" __attribute__((used)) const char* __asan_default_options() {
+  return "detect_leaks=0";
+}
+
 namespace sphero::test {
 
 struct MpiSession {
