@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "sphero/app/petsc_options.hpp"
 #include "sphero/app/signals.hpp"
@@ -180,6 +181,31 @@ int force_dump(const TaskParams& params, const ProgramOptions& o) {
   return kExitOk;
 }
 
+// Which errors are not trusted (summary.hpp: converged) and the run length that would do: the
+// largest strain_needed among them, plus the transient (the -strain to ask for).
+std::string convergence_line(const Summary& summary, double transient) {
+  std::vector<std::string> open;
+  double needed = 0;
+  std::size_t total = 0;
+  for (const auto& [k, e] : summary) {
+    if (!std::isfinite(e.value)) continue;  // undefined (no samples): nothing to trust
+    ++total;
+    if (e.converged) continue;
+    open.push_back(k.rfind("mean/", 0) == 0 ? k.substr(5) : k);
+    if (std::isfinite(e.strain_needed)) needed = std::max(needed, e.strain_needed);
+  }
+  if (open.empty())
+    return "sphero-run: errors converged for all " + std::to_string(total) + " quantities\n";
+  std::string names;
+  for (std::size_t k = 0; k < open.size() && k < 8; ++k) names += (k ? ", " : "") + open[k];
+  if (open.size() > 8) names += ", ...";
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "they need a sampled strain of %.4g: run with -strain %.4g",
+                needed, needed + transient);
+  return "sphero-run: errors not converged for " + std::to_string(open.size()) + " of " +
+         std::to_string(total) + " quantities (" + names + "); " + buf + "\n";
+}
+
 int run(const TaskParams& params, const ProgramOptions& o) {
   if (!o.force_dump.empty()) return force_dump(params, o);
 
@@ -203,14 +229,12 @@ int run(const TaskParams& params, const ProgramOptions& o) {
           "sphero-run: done: %lld steps, strain %.6g, %lld samples, %lld list builds, %.1f s",
           out.info.steps, out.info.strain, (long long)out.series.rows(), out.info.list_builds,
           r.wall_seconds);
-      bool converged = true;
       for (const char* q : {"p", "sigma"}) {
         const auto it = out.summary.find(q);
         if (it == out.summary.end()) continue;
         std::printf("; %s = %.6g +- %.2g", q, it->second.value, it->second.error);
-        converged = converged && it->second.converged;
       }
-      std::printf("%s\n", converged ? "" : " (errors not converged: run longer)");
+      std::printf("\n%s", convergence_line(out.summary, params.transient).c_str());
       std::printf("sphero-run: result %s, final configuration %s\n", o.output.c_str(),
                   o.final_config.c_str());
       break;

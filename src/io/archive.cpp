@@ -44,6 +44,8 @@ using h5::Checker;
 using h5::Handle;
 
 constexpr const char* kFormat = "sphero-sweep-archive";
+// The per-quantity f64 columns of /averages added in version 2, in Estimate's order.
+constexpr const char* kAverageDoubles[] = {"tau_int", "tau_int_error", "n_eff", "strain_needed"};
 constexpr std::size_t kKeyLength = 64, kMessageLength = 256, kNameLength = 64, kBuildsLength = 512;
 constexpr const char* kStatusMeaning = "0 pending, 1 running, 2 stopped, 3 finished, 4 failed";
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -88,6 +90,7 @@ std::vector<Column> columns_of(const ArchiveSpec& s) {
   c.push_back({"averages/converged", Kind::I8, q});
   c.push_back({"averages/samples", Kind::I64, q});
   c.push_back({"averages/block_size", Kind::I64, q});
+  for (const char* k : kAverageDoubles) c.push_back({std::string("averages/") + k, Kind::F64, q});
   for (const auto& [name, n] : s.layout.measurements)
     c.push_back({"measurements/" + name, Kind::F64, n});
   const std::size_t m = std::size_t(s.series_points);
@@ -327,6 +330,12 @@ ArchiveHeader read_header(const Checker& ck, hid_t f) {
     Handle a(ck(H5Aopen(f, "format_version", H5P_DEFAULT), "open format_version"), H5Aclose);
     ck(H5Aread(a, H5T_NATIVE_DOUBLE, &version), "read format_version");
   }
+  if (version == 1)
+    throw Error(ck.where +
+                ": archive format version 1 (written before the averages had tau_int, n_eff and "
+                "the calibrated converged flag), this build reads version 2: finish or rebuild "
+                "it with the build that made it, or run the sweep into a new archive (the "
+                "Python analysis reads both)");
   if (version != kArchiveFormatVersion)
     throw Error(ck.where + ": archive format version " + to_text(version) +
                 ", this build reads version " + std::to_string(kArchiveFormatVersion));
@@ -483,9 +492,12 @@ void create_archive(const std::string& path, const ArchiveSpec& spec,
            "particle-step, last update (unix seconds), message of a failure or stop"},
           {"averages",
            "per task (rows) and quantity (columns, names in name): value +- error (one standard "
-           "deviation: blocking for means, jackknife over the same blocks for non-linear "
-           "quantities), converged (1: the error estimate is trusted), samples, block_size; "
-           "stresses in k_e/(2R_small)^2, angles theta_minus and theta2 in degrees"},
+           "deviation: the larger of blocking (jackknife over blocks for non-linear quantities) "
+           "and Wolff's Gamma method), converged (1: the error is trusted: enough effective "
+           "samples, the two estimates agree, no drift), samples, block_size, tau_int and "
+           "tau_int_error (integrated autocorrelation time, units of strain), n_eff (effective "
+           "independent samples), strain_needed (sampled strain at which converged would be "
+           "set); stresses in k_e/(2R_small)^2, angles theta_minus and theta2 in degrees"},
           {"measurements",
            "per task: the histogram-type results of a task result's /measurements (P(vartheta), "
            "R(vartheta), C_m, vartheta_m in radians, P_side, P(theta), S2, ...) with their bin "
@@ -630,6 +642,10 @@ TaskOutput read_archive_output(const std::string& path, std::size_t slot) {
     e.converged = i["averages/converged"][q] != 0;
     e.samples = i["averages/samples"][q];
     e.block_size = i["averages/block_size"][q];
+    e.tau_int = d["averages/tau_int"][q];
+    e.tau_int_error = d["averages/tau_int_error"][q];
+    e.n_eff = d["averages/n_eff"][q];
+    e.strain_needed = d["averages/strain_needed"][q];
     out.summary[names[q]] = e;
   }
   for (const auto& [name, n] : h.spec.layout.measurements)
@@ -785,18 +801,25 @@ void ArchiveWriter::write_output(std::size_t slot, const TaskOutput& out) {
     std::vector<double> value(q, kNaN), error(q, kNaN);
     std::vector<std::int8_t> conv(q, 0);
     std::vector<std::int64_t> samples(q, 0), block(q, 0);
+    std::vector<double> tau(q, kNaN), dtau(q, kNaN), neff(q, kNaN), needed(q, kNaN);
     for (std::size_t k = 0; k < q; ++k) {
       const auto it = out.summary.find(s.layout.averages[k]);
       if (it == out.summary.end()) continue;
       value[k] = it->second.value, error[k] = it->second.error;
       conv[k] = it->second.converged ? 1 : 0;
       samples[k] = it->second.samples, block[k] = it->second.block_size;
+      tau[k] = it->second.tau_int, dtau[k] = it->second.tau_int_error;
+      neff[k] = it->second.n_eff, needed[k] = it->second.strain_needed;
     }
     m.put(slot, "averages/value", value.data());
     m.put(slot, "averages/error", error.data());
     m.put(slot, "averages/converged", conv.data());
     m.put(slot, "averages/samples", samples.data());
     m.put(slot, "averages/block_size", block.data());
+    m.put(slot, "averages/tau_int", tau.data());
+    m.put(slot, "averages/tau_int_error", dtau.data());
+    m.put(slot, "averages/n_eff", neff.data());
+    m.put(slot, "averages/strain_needed", needed.data());
     for (const auto& [name, n] : s.layout.measurements)
       m.put(slot, "measurements/" + name, out.measurements.at(name).data());
     // Every stride-th sample, the fewest strides that fit in M points.

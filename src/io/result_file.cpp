@@ -3,6 +3,7 @@
 #include <hdf5.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <vector>
 
@@ -68,7 +69,7 @@ void write_task_result(const std::string& path, const TaskParams& params, const 
     Handle f(ck(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), "create (in memory)"),
              H5Fclose);
     attr_string(ck, f, "format", "sphero-task-result");
-    attr_double(ck, f, "format_version", 1);
+    attr_double(ck, f, "format_version", 2);
     attr_string(ck, f, "code_version", prov.code_version);
     attr_string(ck, f, "version", prov.version);
     attr_string(ck, f, "compiler", prov.compiler);
@@ -112,15 +113,21 @@ void write_task_result(const std::string& path, const TaskParams& params, const 
     {
       Handle g(make_group(ck, f, "averages"), H5Gclose);
       attr_string(ck, g, "description",
-                  "value +- error (one standard deviation; blocking for means, jackknife over "
-                  "the same blocks for non-linear quantities); converged = 0 flags too few "
-                  "blocks");
+                  "value +- error (one standard deviation: the larger of blocking, with a "
+                  "jackknife over the same blocks for non-linear quantities, and Wolff's Gamma "
+                  "method); converged = 1: the error is trusted (n_eff >= the calibrated "
+                  "threshold, the two estimates agree, no drift between the run's quarters); "
+                  "tau_int, tau_int_error: integrated autocorrelation time in units of strain; "
+                  "n_eff: effective independent samples; strain_needed: sampled strain (after "
+                  "the transient) at which converged would be set");
       std::vector<std::string> names;
-      std::vector<double> val, err, conv, n, bs;
+      std::vector<double> val, err, conv, n, bs, tau, dtau, neff, needed;
       for (const auto& [k, e] : summary) {
         names.push_back(k);
         val.push_back(e.value), err.push_back(e.error), conv.push_back(e.converged ? 1 : 0);
         n.push_back(double(e.samples)), bs.push_back(double(e.block_size));
+        tau.push_back(e.tau_int), dtau.push_back(e.tau_int_error);
+        neff.push_back(e.n_eff), needed.push_back(e.strain_needed);
       }
       dataset_strings(ck, g, "name", names);
       dataset_doubles(ck, g, "value", val);
@@ -128,6 +135,10 @@ void write_task_result(const std::string& path, const TaskParams& params, const 
       dataset_doubles(ck, g, "converged", conv);
       dataset_doubles(ck, g, "samples", n);
       dataset_doubles(ck, g, "block_size", bs);
+      dataset_doubles(ck, g, "tau_int", tau);
+      dataset_doubles(ck, g, "tau_int_error", dtau);
+      dataset_doubles(ck, g, "n_eff", neff);
+      dataset_doubles(ck, g, "strain_needed", needed);
     }
     {
       Handle g(make_group(ck, f, "measurements"), H5Gclose);
@@ -276,8 +287,21 @@ TaskResult read_task_result(const std::string& path, const std::string& final_co
       if (v.size() != av.size()) throw Error(ck.where + ": averages/" + c + " has another length");
       return v[k];
     };
-    o.summary[av[k]] = {col("value"), col("error"), col("converged") != 0,
-                        (long long)col("samples"), (long long)col("block_size")};
+    // Columns of format version 2; a version-1 file has none of them: NaN (unknown).
+    const auto optional = [&](const char* c) {
+      const auto it = table.find(c);
+      if (it == table.end()) return std::nan("");
+      if (it->second.size() != av.size())
+        throw Error(ck.where + ": averages/" + c + " has another length");
+      return it->second[k];
+    };
+    Estimate& e = o.summary[av[k]];
+    e = {col("value"), col("error"), col("converged") != 0, (long long)col("samples"),
+         (long long)col("block_size")};
+    e.tau_int = optional("tau_int");
+    e.tau_int_error = optional("tau_int_error");
+    e.n_eff = optional("n_eff");
+    e.strain_needed = optional("strain_needed");
   }
   {
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);

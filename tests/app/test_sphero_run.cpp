@@ -695,7 +695,7 @@ TEST_F(SpheroRun, ResultFileIsSelfDescribing) {
   const std::string path = file("r.h5");
 
   EXPECT_EQ(read_result_string_attribute(path, "/", "format"), "sphero-task-result");
-  EXPECT_EQ(read_result_attributes(path, "/").at("format_version")[0], 1);
+  EXPECT_EQ(read_result_attributes(path, "/").at("format_version")[0], 2);
   for (const char* a : {"code_version", "version", "compiler", "build_type", "build_flags", "isa"})
     EXPECT_FALSE(read_result_string_attribute(path, "/", a).empty()) << a;
   const Provenance prov = provenance();
@@ -738,7 +738,8 @@ TEST_F(SpheroRun, ResultFileIsSelfDescribing) {
 
   const std::vector<std::string> names = average_names(path);
   const ArrayMap av = read_result_group(path, "averages");
-  for (const char* col : {"value", "error", "converged", "samples", "block_size"}) {
+  for (const char* col : {"value", "error", "converged", "samples", "block_size", "tau_int",
+                          "tau_int_error", "n_eff", "strain_needed"}) {
     ASSERT_EQ(av.count(col), 1u) << col;
     ASSERT_EQ(av.at(col).size(), names.size()) << col;
   }

@@ -170,6 +170,9 @@ TEST_F(Archive, ATaskWrittenIsReadBackBitForBitWithTheSeriesDownSampled) {
     expect_bits({back.summary.at(k).value, back.summary.at(k).error}, {e.value, e.error}, k);
     EXPECT_EQ(back.summary.at(k).converged, e.converged) << k;
     EXPECT_EQ(back.summary.at(k).samples, e.samples) << k;
+    const Estimate& b = back.summary.at(k);
+    expect_bits({b.tau_int, b.tau_int_error, b.n_eff, b.strain_needed},
+                {e.tau_int, e.tau_int_error, e.n_eff, e.strain_needed}, k);
   }
   for (const auto& [k, v] : out.measurements) expect_bits(back.measurements.at(k), v, k);
   expect_bits(back.final_config.x, out.final_config.x, "x");
@@ -324,6 +327,21 @@ TEST_F(Archive, FilesThatAreNotArchivesAreRefusedClearly) {
                     out.measurements);
   msg = error_of([&] { read_archive_header(result); });
   EXPECT_NE(msg.find("not a sphero sweep archive"), std::string::npos) << msg;
+  // A version-1 archive (before the tau_int columns) is refused saying what to do.
+  const std::string old = file("old.h5");
+  create_archive(old, spec_of(model(), 16), three_tasks());
+  {
+    const hid_t f = H5Fopen(old.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    const double one = 1;
+    const hid_t a = H5Aopen(f, "format_version", H5P_DEFAULT);
+    H5Awrite(a, H5T_NATIVE_DOUBLE, &one);
+    H5Aclose(a);
+    H5Fclose(f);
+  }
+  msg = error_of([&] { read_archive_header(old); });
+  EXPECT_NE(msg.find("archive format version 1"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("into a new archive"), std::string::npos) << msg;
   std::vector<ArchiveTask> twice = three_tasks();
   twice[2].key = twice[0].key;
   msg = error_of([&] { create_archive(file("b.h5"), spec_of(model(), 16), twice); });

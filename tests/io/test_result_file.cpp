@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "sphero/core/error.hpp"
+#include "sphero/io/config_text.hpp"
 #include "sphero/io/result_file.hpp"
 #include "test_files.hpp"
 
@@ -69,7 +70,8 @@ struct Result {
     for (int k = 0; k < 7; ++k) series.append({0.2 + 0.02 * k, special[k], 4.0 + 1.0 / (k + 3)});
     summary["p"] = {0.0106938, 0.0004, false, 40, 4};
     summary["mean/z"] = {3.5, std::numeric_limits<double>::quiet_NaN(), true, 39, 8};
-    summary["sigma"] = {1.0 / 3.0, 1e-17, true, 40, 5};
+    summary["sigma"] = {1.0 / 3.0, 1e-17, true, 40, 5, 0.125, 1e-3, 321.5, 17.25};
+    summary["p"].tau_int = 2.5, summary["p"].n_eff = 8, summary["p"].strain_needed = 1e300;
     measurements["contacts/P_all"] = {0.5, 0.25, 0.25};
     measurements["contacts/edges"] = {0, 1, 2, 3};
     measurements["top"] = {42};
@@ -110,7 +112,7 @@ TEST_F(ResultFile, RoundTripIsBitExact) {
   EXPECT_FALSE(read_result_string_attribute(path, "/", "units").empty());
   const ArrayMap root = read_result_attributes(path, "/");
   ASSERT_EQ(root.size(), 1u) << "only format_version is numeric";
-  EXPECT_EQ(root.at("format_version"), std::vector<double>{1});
+  EXPECT_EQ(root.at("format_version"), std::vector<double>{2});
 
   // Every parameter, bit for bit (the seed below 2^53 is exact as a double).
   const ArrayMap params = read_result_attributes(path, "parameters");
@@ -146,10 +148,14 @@ TEST_F(ResultFile, RoundTripIsBitExact) {
   const std::vector<std::string> names = average_names(path);
   ASSERT_EQ(names, (std::vector<std::string>{"mean/z", "p", "sigma"}));
   const ArrayMap av = read_result_group(path, "averages");
-  ASSERT_EQ(av.size(), 5u);  // value, error, converged, samples, block_size
+  // value, error, converged, samples, block_size, tau_int, tau_int_error, n_eff, strain_needed
+  ASSERT_EQ(av.size(), 9u);
   for (std::size_t i = 0; i < names.size(); ++i) {
     const Estimate& e = r.summary.at(names[i]);
     expect_bits({av.at("value")[i], av.at("error")[i]}, {e.value, e.error}, names[i]);
+    expect_bits({av.at("tau_int")[i], av.at("tau_int_error")[i], av.at("n_eff")[i],
+                 av.at("strain_needed")[i]},
+                {e.tau_int, e.tau_int_error, e.n_eff, e.strain_needed}, names[i]);
     EXPECT_EQ(av.at("converged")[i], e.converged ? 1 : 0) << names[i];
     EXPECT_EQ(av.at("samples")[i], double(e.samples)) << names[i];
     EXPECT_EQ(av.at("block_size")[i], double(e.block_size)) << names[i];
@@ -166,6 +172,42 @@ TEST_F(ResultFile, RoundTripIsBitExact) {
   expect_bits(mc.at("edges"), r.measurements.at("contacts/edges"), "edges");
   EXPECT_TRUE(link_exists(path, "measurements/contacts"));
   EXPECT_FALSE(link_exists(path, "measurements/series"));
+}
+
+// A format-1 file (before tau_int, n_eff, strain_needed) reads back with NaN in those.
+TEST_F(ResultFile, AVersionOneFileReadsWithoutTheNewColumns) {
+  Result r;
+  r.series = SampleSeries(Sampler::columns());  // read_task_result wants every column
+  for (int k = 0; k < 3; ++k) r.series.append(std::vector<double>(r.series.names().size(), k));
+  const std::string path = file("r.h5");
+  r.write(path);
+  Configuration c;
+  c.box.L = 3;
+  c.resize(1);
+  c.R[0] = 0.5;
+  c.set_angle(0, 0.0);
+  write_configuration(file("r.final.txt"), c);
+  {
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    for (const char* k : {"tau_int", "tau_int_error", "n_eff", "strain_needed"})
+      ASSERT_GE(H5Ldelete(f, (std::string("averages/") + k).c_str(), H5P_DEFAULT), 0);
+    const double one = 1;
+    const hid_t a = H5Aopen(f, "format_version", H5P_DEFAULT);
+    H5Awrite(a, H5T_NATIVE_DOUBLE, &one);
+    H5Aclose(a);
+    H5Fclose(f);
+  }
+  const TaskResult back = read_task_result(path, file("r.final.txt"));
+  ASSERT_EQ(back.output.summary.size(), 3u);
+  for (const auto& [k, e] : r.summary) {
+    const Estimate& b = back.output.summary.at(k);
+    expect_bits({b.value, b.error}, {e.value, e.error}, k);
+    EXPECT_EQ(b.converged, e.converged) << k;
+    EXPECT_TRUE(std::isnan(b.tau_int) && std::isnan(b.n_eff) && std::isnan(b.strain_needed) &&
+                std::isnan(b.tau_int_error))
+        << k;
+  }
 }
 
 TEST_F(ResultFile, SeriesEveryKeepsEveryKthSampleAndCountsThemAll) {

@@ -9,6 +9,7 @@
 #include "sphero/measure/sampler.hpp"
 #include "sphero/measure/stress.hpp"
 #include "sphero/run/summary.hpp"
+#include "sphero/stats/autocorrelation.hpp"
 #include "sphero/stats/block_average.hpp"
 
 namespace sphero {
@@ -32,6 +33,7 @@ SampleSeries synthetic(std::size_t n, test::Rng& rng, double nan_every = 0) {
   scale("pyy_dis", -0.01, 0.001);
   scale("pxy_dis", -0.1, 0.001);
   scale("pyx_dis", -0.3, 0.001);
+  for (std::size_t t = 0; t < n; ++t) cols[s.index("strain")][t] = 20.0 + 0.01 * double(t);
   if (nan_every > 0)
     for (std::size_t t = 0; t < n; t += std::size_t(nan_every))
       cols[s.index("min_r_over_d")][t] = std::nan("");
@@ -178,6 +180,183 @@ TEST(Summary, StochasticDirectorIsThatOfTheAveragedOrderTensorEvenAtItsFold) {
   EXPECT_GT(std::abs(e.value), 89.9) << e.value;
   const double want = blocking_analysis(deg).error;
   EXPECT_NEAR(e.error, want, 0.25 * want) << e.error << " vs " << want;
+}
+
+// tau_int in strain, n_eff and strain_needed of a mean, from the series' sample spacing (0.01).
+TEST(Summary, TauIntInStrainAndEffectiveSamples) {
+  test::Rng rng(19);
+  const std::size_t n = 1 << 14;
+  const Summary sum = summarize(synthetic(n, rng), 1e-3);
+  const Estimate& e = sum.at("mean/energy");  // AR(1), rho 0.8: tau_int 4.5 samples
+  EXPECT_NEAR(e.tau_int / (0.01 * test::ar1_tau_int(0.8)), 1.0, 0.15);
+  EXPECT_NEAR(e.n_eff, double(n) / (2 * e.tau_int / 0.01), 1e-6 * e.n_eff);
+  EXPECT_GT(e.tau_int_error, 0.0);
+  EXPECT_LT(e.tau_int_error, 0.2 * e.tau_int);
+  EXPECT_TRUE(e.converged);
+  // The sampled strain at which n_eff reaches the threshold, here well inside the run.
+  EXPECT_NEAR(e.strain_needed, SummaryOptions{}.min_n_eff * 2 * e.tau_int, 1e-9);
+  EXPECT_LT(e.strain_needed, 0.01 * double(n));
+}
+
+// Direct checks of the rule on made-up estimator outputs.
+TEST(ErrorRule, LargerErrorAgreementWindowAndEffectiveSamples) {
+  GammaResult g;
+  g.num_samples = 10000, g.variance = 4.0, g.error = 0.05, g.error_uncertainty = 0.004;
+  g.tau_int = 3.125, g.tau_int_error = 0.3, g.window = 20, g.window_found = true;
+  test::Rng rng(2);
+  const std::vector<double> steady = test::ar1(10000, 0.0, rng);
+  SummaryOptions o;
+  Estimate e;
+  // Blocking a little larger, within the combined uncertainty: its error is taken.
+  apply_error_rule(e, 0.052, 0.003, g, steady, 0.01, o);
+  EXPECT_EQ(e.error, 0.052);
+  EXPECT_NEAR(e.n_eff, 4.0 / (0.052 * 0.052), 1e-9);
+  EXPECT_NEAR(e.tau_int, 0.5 * 10000 / e.n_eff * 0.01, 1e-12);
+  EXPECT_NEAR(e.tau_int_error, 2 * e.tau_int * 0.003 / 0.052, 1e-12);
+  EXPECT_TRUE(e.converged);
+  EXPECT_NEAR(e.strain_needed, o.min_n_eff * 2 * (e.tau_int / 0.01) * 0.01, 1e-12);
+  // Gamma larger: its error and its tau_int error (in strain).
+  apply_error_rule(e, 0.049, 0.003, g, steady, 0.01, o);
+  EXPECT_EQ(e.error, 0.05);
+  EXPECT_NEAR(e.tau_int, 3.125 * 0.01, 1e-12);
+  EXPECT_NEAR(e.tau_int_error, 0.3 * 0.01, 1e-12);
+  EXPECT_TRUE(e.converged);
+  // Disagreement beyond 2 combined sigmas (2 * 0.005 = 0.01): not converged, the larger error,
+  // and at least twice the run asked for.
+  apply_error_rule(e, 0.0615, 0.003, g, steady, 0.01, o);
+  EXPECT_EQ(e.error, 0.0615);
+  EXPECT_FALSE(e.converged);
+  EXPECT_GE(e.strain_needed, 2 * 10000 * 0.01);
+  apply_error_rule(e, 0.0385, 0.003, g, steady, 0.01, o);
+  EXPECT_FALSE(e.converged);
+  // Too few effective samples: n_eff = 4 / 0.05^2 = 1600; a threshold above it unsets the flag
+  // and asks for the run at which it would be reached.
+  SummaryOptions strict;
+  strict.min_n_eff = 3200;
+  apply_error_rule(e, 0.05, 0.003, g, steady, 0.01, strict);
+  EXPECT_FALSE(e.converged);
+  EXPECT_NEAR(e.strain_needed, 2 * 10000 * 0.01, 1e-9);
+  // No window found.
+  GammaResult nowin = g;
+  nowin.window_found = false;
+  apply_error_rule(e, 0.05, 0.003, nowin, steady, 0.01, o);
+  EXPECT_FALSE(e.converged);
+  // A drifting run (a step between its halves of 10 errors) is not converged.
+  std::vector<double> step = steady;
+  for (std::size_t i = 5000; i < step.size(); ++i) step[i] += 0.5;
+  apply_error_rule(e, 0.05, 0.003, g, step, 0.01, o);
+  EXPECT_FALSE(e.converged);
+  // Unknown spacing: tau_int and strain_needed NaN, n_eff and the flag as before.
+  apply_error_rule(e, 0.05, 0.003, g, steady, std::nan(""), o);
+  EXPECT_TRUE(std::isnan(e.tau_int));
+  EXPECT_TRUE(std::isnan(e.strain_needed));
+  EXPECT_NEAR(e.n_eff, 1600, 1e-9);
+  EXPECT_TRUE(e.converged);
+  // No Gamma result (n < 2): the blocking error, not converged.
+  apply_error_rule(e, 0.05, 0.003, GammaResult{}, steady, 0.01, o);
+  EXPECT_FALSE(e.converged);
+}
+
+TEST(ErrorRule, DriftStatisticIsChiSquaredWithThreeDegrees) {
+  test::Rng rng(3);
+  double sum = 0;
+  int above = 0;
+  const int reps = 400;
+  for (int k = 0; k < reps; ++k) {
+    const std::vector<double> x = test::ar1(1024, 0.0, rng);
+    const double chi2 = drift_chi2(x, 1.0 / std::sqrt(1024.0));
+    sum += chi2;
+    above += chi2 >= kDriftChi2;
+  }
+  EXPECT_NEAR(sum / reps, 3.0, 0.4);  // mean of chi^2(3); sd of the mean ~0.12
+  EXPECT_LE(above, 12);               // 1% expected: 4 of 400
+  EXPECT_EQ(drift_chi2(std::vector<double>{1, 2, 3}, 1.0), 0.0);
+  EXPECT_EQ(drift_chi2(std::vector<double>(8, 1.0), 0.0), 0.0);
+}
+
+// A mean's estimate as summarize makes it (blocking, Gamma method, rule) for a plain series.
+Estimate estimate_of(const std::vector<double>& x, const SummaryOptions& o = {}) {
+  Estimate e;
+  const BlockingResult b = blocking_analysis(x);
+  e.value = b.mean;
+  apply_error_rule(e, b.error, b.error_uncertainty, gamma_analysis(x), x, 1.0, o);
+  return e;
+}
+
+TEST(ErrorRule, SummarizeUsesThisRuleForMeans) {
+  test::Rng rng(4);
+  const SampleSeries s = synthetic(4096, rng);
+  const Summary sum = summarize(s, 1e-3);
+  for (const char* c : {"energy", "z_pairs", "spin"}) {
+    const Estimate a = sum.at(std::string("mean/") + c), b = estimate_of(s.column(c));
+    EXPECT_EQ(a.error, b.error) << c;
+    EXPECT_EQ(a.converged, b.converged) << c;
+    EXPECT_EQ(a.n_eff, b.n_eff) << c;
+  }
+}
+
+// Two time scales, a fast AR(1) plus a slow one of weight w, whose exact error of the mean is
+// known (test::two_scale_mean_variance). Over seeds: where the flag is set the reported error is
+// the exact one to within 20% on average, and the spread of the means over seeds matches the
+// reported errors; where the run is too short to resolve the slow mode the flag stays unset.
+struct TwoScale {
+  double rho_fast, rho_slow, w;
+  std::size_t n;
+};
+
+struct Outcome {
+  int flagged = 0;
+  double mean_ratio_flagged = 0;  // <reported / exact> over flagged seeds
+  double spread_over_error = 0;   // sd of the means / rms reported error, all seeds
+};
+
+Outcome over_seeds(const TwoScale& c, int seeds, std::uint64_t seed0) {
+  test::Rng rng(seed0);
+  const double exact = std::sqrt(test::two_scale_mean_variance(c.n, c.rho_fast, c.rho_slow, c.w));
+  Outcome out;
+  std::vector<double> means;
+  double err2 = 0;
+  for (int k = 0; k < seeds; ++k) {
+    const Estimate e = estimate_of(test::two_scale(c.n, c.rho_fast, c.rho_slow, c.w, rng));
+    means.push_back(e.value);
+    err2 += e.error * e.error;
+    if (e.converged) {
+      ++out.flagged;
+      out.mean_ratio_flagged += e.error / exact;
+    }
+  }
+  if (out.flagged) out.mean_ratio_flagged /= out.flagged;
+  double m = 0, v = 0;
+  for (double x : means) m += x;
+  m /= seeds;
+  for (double x : means) v += (x - m) * (x - m);
+  out.spread_over_error = std::sqrt(v / (seeds - 1)) / std::sqrt(err2 / seeds);
+  return out;
+}
+
+TEST(ErrorRule, TwoTimeScalesResolvedFlagSetErrorWithin20Percent) {
+  // Half the weight in a mode of tau 50 samples; a fifth in one of tau 100 (tau_exp 5 tau_int:
+  // the Gamma window cuts its tail, blocking sees it): n = 2^15, true n_eff 640 and 780.
+  for (const TwoScale c : {TwoScale{0.5, 0.98, 0.5, 1 << 15}, TwoScale{0.5, 0.99, 0.2, 1 << 15}}) {
+    const Outcome o = over_seeds(c, 48, 41);
+    EXPECT_GE(o.flagged, 40) << c.rho_slow;
+    EXPECT_NEAR(o.mean_ratio_flagged, 1.0, 0.2) << c.rho_slow;
+    // 48 seeds: the spread is itself uncertain by ~10%; 0.8-1.25 widened by that.
+    EXPECT_GT(o.spread_over_error, 0.8 * 0.8) << c.rho_slow;
+    EXPECT_LT(o.spread_over_error, 1.25 * 1.2) << c.rho_slow;
+  }
+}
+
+TEST(ErrorRule, TwoTimeScalesUnresolvedFlagUnset) {
+  // A slow mode of tau 1000 samples with 30% of the weight in runs of 4 and 8 slow times (true
+  // n_eff 9 and 15): the reported error is 3-5 times too small, so the flag must be off.
+  // Measured: set in 11 and 2 of 100 seeds (runs whose slow part happens to look fast).
+  // Documented limit: a run of 1-2 slow times shows the slow part as a constant offset, which no
+  // estimator from the one run can see (flag set in ~40%): only the spread between seeds does.
+  for (const std::size_t n : {std::size_t(4096), std::size_t(8192)}) {
+    const Outcome o = over_seeds(TwoScale{0.5, 0.999, 0.3, n}, 100, 43);
+    EXPECT_LE(o.flagged, 15) << n;
+  }
 }
 
 TEST(Summary, TooShortARunIsFlaggedNotConverged) {

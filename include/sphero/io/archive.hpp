@@ -1,7 +1,7 @@
 #pragma once
 // The sweep archive: one HDF5 file for a whole sweep, T task slots of fixed shape.
 //
-// Layout (format "sphero-sweep-archive", version 1). T tasks, Q averages, M = series_points,
+// Layout (format "sphero-sweep-archive", version 2). T tasks, Q averages, M = series_points,
 // N particles; every dataset has the task slot as its first index.
 //   /                     attributes: format, format_version, code_version, version, compiler,
 //                         build_type, build_flags, isa (the build that created it), units,
@@ -16,7 +16,9 @@
 //   /tasks/attempts, steps, samples   [T] i64;  /tasks/wall_seconds, ns_per_particle_step,
 //                         updated (unix seconds)   [T] f64;   /tasks/message  [T] strings (256)
 //   /averages/name        [Q] strings (64); /averages/value, error [T, Q] f64;
-//                         /averages/converged [T, Q] i8; /averages/samples, block_size [T, Q] i64
+//                         /averages/converged [T, Q] i8; /averages/samples, block_size [T, Q] i64;
+//                         /averages/tau_int, tau_int_error (strain), n_eff, strain_needed
+//                         (sampled strain) [T, Q] f64 (version 2; summary.hpp says what they are)
 //   /measurements/<name>  [T, n] f64, every array of a task result's /measurements
 //   /series/<column>      [T, M] f64, every stride-th sample, NaN after length;
 //                         /series/length, stride  [T] i64
@@ -50,7 +52,10 @@
 
 namespace sphero {
 
-inline constexpr int kArchiveFormatVersion = 1;
+// Version 2 added /averages/tau_int, tau_int_error, n_eff, strain_needed and changed what
+// converged means (summary.hpp). A version-1 archive is refused with a message that says so: its
+// datasets cannot hold the new columns, and its flags mean the old rule.
+inline constexpr int kArchiveFormatVersion = 2;
 
 enum class TaskState : int { Pending = 0, Running = 1, Stopped = 2, Finished = 3, Failed = 4 };
 const char* to_string(TaskState s);

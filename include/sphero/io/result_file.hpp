@@ -7,7 +7,9 @@
 //                      relax_min_r_over_d, relax_reached, wall_seconds, series_every, status,
 //                      earlier_builds (only when other builds ran parts of the task)
 //   /series/<column>   sampled time series (every series_every-th sample; statistics use all)
-//   /averages          table: name (strings), value, error, converged (0/1), samples, block_size
+//   /averages          table: name (strings), value, error, converged (0/1), samples, block_size,
+//                      tau_int, tau_int_error, n_eff, strain_needed (format_version 2; a
+//                      version-1 file, without them, reads back with NaN there)
 //   /measurements/<k>  accumulated arrays of the measurements (histograms, bin edges, ...)
 // Built in memory and written like every file of ours (AtomicFile: <path>.tmp, fsync, rename,
 // directory fsync): a crash leaves either the old file or the new one, never a torn one. A failed

@@ -1,29 +1,75 @@
 #pragma once
-// A task's averages with one-standard-deviation errors: block averaging (Flyvbjerg-Petersen) for
-// means of the per-sample series, jackknife over the same blocks for quantities non-linear in the
-// averages (sigma, theta_minus, mu, ...).
+// A task's averages with one-standard-deviation errors, each from two estimators: block averaging
+// (Flyvbjerg-Petersen; jackknife over the same blocks for quantities non-linear in the averages:
+// sigma, theta_minus, mu, ...) and Wolff's Gamma method with automatic windowing (on the
+// linearised series for the non-linear ones), see stats/block_average.hpp,
+// stats/autocorrelation.hpp.
+//
+// The rule (apply_error_rule):
+//   error     the larger of the blocking and Gamma-method errors (each can miss a slow mode the
+//             other sees: blocking one its levels do not resolve, Gamma a tail beyond its window)
+//   tau_int   integrated autocorrelation time in units of strain, the one that error implies:
+//             error^2 = 2 tau_int var / (n spacing), var the bias-corrected variance of the samples
+//   n_eff     effective number of independent samples, var / error^2 = n / (2 tau_int / spacing)
+//   converged n_eff >= min_n_eff, the Gamma method found its window, and the two errors agree
+//             within agreement_sigmas combined uncertainties (blocking: error / sqrt(2 (N_b - 1)),
+//             Gamma: error sqrt((W + 1/2) / n)). Meaning: the error is trusted to about 20%;
+//             the threshold is calibrated on real runs (README,
+//             tests/validation/test_error_calibration.cpp).
+//   strain_needed  the sampled strain (after the transient) at which n_eff reaches min_n_eff at the
+//             present tau_int; where the estimators disagree or no window was found, at least
+//             twice the present length (the slow mode's time is not known yet).
+#include <limits>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "sphero/measure/sampler.hpp"
+#include "sphero/stats/autocorrelation.hpp"
 
 namespace sphero {
 
 struct Estimate {
   double value = 0;
   double error = 0;
-  bool converged = false;  // false: too few blocks for the error to have converged
+  bool converged = false;  // see the rule above
   long long samples = 0;   // samples that entered (finite ones)
   long long block_size = 0;
+  double tau_int = std::numeric_limits<double>::quiet_NaN();  // strain
+  double tau_int_error = std::numeric_limits<double>::quiet_NaN();
+  double n_eff = std::numeric_limits<double>::quiet_NaN();
+  double strain_needed = std::numeric_limits<double>::quiet_NaN();  // sampled strain
+};
+
+struct SummaryOptions {
+  double min_n_eff = 100;  // calibrated: README "Errors and the converged flag"
+  double agreement_sigmas = 2;
 };
 
 // Keys: "mean/<column>" for every series column but the per-sample director theta2, and the
 // rheology: p, sigma_xy, sigma, theta_minus (degrees), N1, mu, eta, eta_p, J, plus p_el, p_dis
 // (pressure parts), and theta2 (degrees, [-90, 90)): the director of the averaged order tensor
 // (<cos 2 theta>, <sin 2 theta>). Angles (theta_minus, theta2) are unwrapped in the jackknife: an
-// angle near its fold gets the error of its fluctuations.
+// angle near its fold gets the error of its fluctuations. The sample spacing in strain is that of
+// the series' strain column ((last - first) / (n - 1)); where that is not positive, tau_int and
+// strain_needed are NaN (n_eff and the flag do not need it).
 using Summary = std::map<std::string, Estimate>;
 
-Summary summarize(const SampleSeries& s, double gdot);
+Summary summarize(const SampleSeries& s, double gdot, const SummaryOptions& options = {});
+
+// The rule above: sets error, converged, tau_int, tau_int_error, n_eff and strain_needed of e
+// from the blocking error (and its uncertainty) and the Gamma method's result on series (the
+// samples, or the linearised series of a derived quantity), spacing the strain between samples.
+void apply_error_rule(Estimate& e, double blocking_error, double blocking_uncertainty,
+                      const GammaResult& gamma, const std::vector<double>& series, double spacing,
+                      const SummaryOptions& options);
+
+// The drift statistic: sum over the kDriftPieces equal quarters q of (m_q - mbar)^2 /
+// (kDriftPieces error^2), chi^2 with 3 degrees of freedom when the quarters are independent and
+// error is the error of the whole run's mean (a quarter's is 2 error). 0 for error 0 or fewer
+// than kDriftPieces samples.
+constexpr std::size_t kDriftPieces = 4;
+constexpr double kDriftChi2 = 11.3449;  // chi^2_0.99(3)
+double drift_chi2(const std::vector<double>& x, double error);
 
 }  // namespace sphero
