@@ -1,6 +1,8 @@
 #!/usr/bin/python3
 """Print the parameters and averages (with errors) of one task: a sphero-run result file, or
-one task of a sweep archive.
+one task of a sweep archive.  Each average shows its integrated autocorrelation time tau_int (in
+units of strain) and effective number of independent samples n_eff where the file has them
+(format_version 2); an error that is not converged says what run length would make it so.
 
 Usage: show_result.py RESULT.h5 [QUANTITY ...]
        show_result.py ARCHIVE.h5 --task KEY [QUANTITY ...]
@@ -25,14 +27,27 @@ def _text(v):
     return v.decode() if isinstance(v, (bytes, np.bytes_)) else str(v)
 
 
-def _print_averages(names, value, error, converged, want):
+def _print_averages(names, value, error, converged, want, extra=None, transient=np.nan):
+    """extra: {column: [Q] values} of archive.EXTRA_AVERAGES (absent or NaN: not shown)."""
+    extra = extra or {}
+    col = lambda c, k: float(extra[c][k]) if c in extra else np.nan  # noqa: E731
     for q in want:
         if q not in names:
             print(f"  {q:>14s}: not in file")
             continue
         k = names.index(q)
-        flag = "" if converged[k] else "  (error not converged)"
-        print(f"  {q:>14s} = {value[k]: .6g} +- {error[k]:.2g}{flag}")
+        line = f"  {q:>14s} = {value[k]: .6g} +- {error[k]:.2g}"
+        tau, dtau, neff = col("tau_int", k), col("tau_int_error", k), col("n_eff", k)
+        if np.isfinite(tau):
+            line += f"  tau_int {tau:.3g} +- {dtau:.1g}, n_eff {neff:.0f}"
+        if not converged[k]:
+            need = col("strain_needed", k)
+            if np.isfinite(need):
+                run = f", -strain {need + transient:.4g}" if np.isfinite(transient) else ""
+                line += f"  (error not converged: needs a sampled strain of {need:.4g}{run})"
+            else:
+                line += "  (error not converged)"
+        print(line)
 
 
 def show_result_file(path, f, want):
@@ -45,7 +60,9 @@ def show_result_file(path, f, want):
           f"list builds {int(run['list_builds'])}, wall {run['wall_seconds']:.1f} s")
     av = f["averages"]
     names = [_text(n) for n in av["name"][:]]
-    _print_averages(names, av["value"][:], av["error"][:], av["converged"][:], want)
+    extra = {c: av[c][:] for c in archive.EXTRA_AVERAGES if c in av}
+    _print_averages(names, av["value"][:], av["error"][:], av["converged"][:], want, extra,
+                    float(par["transient"]) if "transient" in par else np.nan)
 
 
 def show_archive_task(path, key, want):
@@ -67,9 +84,10 @@ def show_archive_task(path, key, want):
         print(f"  {ds.status_name(i)}{why}; no averages until it is finished")
         return
     print(f"  samples {int(ds.samples[i])}")
+    extra = {c: [ds.extra(c, q)[i] for q in ds.names] for c in archive.EXTRA_AVERAGES}
     _print_averages(ds.names, [ds.value(q)[i] for q in ds.names],
                     [ds.error(q)[i] for q in ds.names], [ds.converged(q)[i] for q in ds.names],
-                    want)
+                    want, extra, float(par.get("transient", np.nan)))
 
 
 def main(argv):

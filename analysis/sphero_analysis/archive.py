@@ -5,7 +5,7 @@ into one table of tasks, so that a later sweep that extends an earlier one, or a
 from several machines, are analysed as one.  Only tasks with status 3 (finished) carry values;
 the others are kept in the table so that messages can name them.
 
-Layout read here (format "sphero-sweep-archive", format_version 1, as documented in
+Layout read here (format "sphero-sweep-archive", format_version 1 or 2, as documented in
 include/sphero/io/archive.hpp; T task slots, Q quantities, M series rows, N particles):
   / (attrs)             format, code_version, ... fixed-length strings; format_version float64
   /last_update          float64 scalar dataset (unix seconds of the last write)
@@ -13,7 +13,10 @@ include/sphero/io/archive.hpp; T task slots, Q quantities, M series rows, N part
   /tasks/key, message   [T] fixed-length strings (64, 256), NUL-padded
   /tasks/{alpha,phi,gdot,strain} [T] float64; /tasks/{seed,steps,samples,...} [T] int64;
   /tasks/status         [T] int32 (0 pending, 1 running, 2 stopped, 3 finished, 4 failed)
-  /averages/name [Q] strings (64); value, error [T,Q] float64; converged [T,Q] int8
+  /averages/name [Q] strings (64); value, error [T,Q] float64; converged [T,Q] int8;
+                        version 2 also tau_int, tau_int_error (strain), n_eff, strain_needed
+                        (sampled strain at which converged would be set) [T,Q] float64, read
+                        as NaN from version 1 (whose converged flag meant the older rule)
   /measurements/contacts/<name> [T,n] float64, or [T] for the one-number ones (z_mean, ...)
   /series/<column> [T,M] float64, NaN after /series/length [T]; /series/stride [T] int64
   /final/{L,gamma} [T]; /final/{x,y,theta,R,A} [T,N]
@@ -31,7 +34,9 @@ from .errors import MixedModelError, NotAnArchiveError
 
 ARCHIVE_FORMAT = "sphero-sweep-archive"
 RESULT_FORMAT = "sphero-task-result"
-SUPPORTED_VERSION = 1
+SUPPORTED_VERSIONS = (1, 2)
+# Per-quantity columns of /averages beyond value, error, converged (format_version 2).
+EXTRA_AVERAGES = ("tau_int", "tau_int_error", "n_eff", "strain_needed")
 
 STATUS_NAMES = {0: "pending", 1: "running", 2: "stopped", 3: "finished", 4: "failed"}
 FINISHED = 3
@@ -136,10 +141,11 @@ def _check_format(path, f):
         version = float(np.asarray(version).ravel()[0])
     except (TypeError, ValueError, IndexError):
         version = None
-    if version != SUPPORTED_VERSION:
+    if version not in SUPPORTED_VERSIONS:
+        known = " and ".join(f"{v:g}" for v in SUPPORTED_VERSIONS)
         raise NotAnArchiveError(
             f"'{path}': {fmt} format_version {version} is not supported (this reader knows "
-            f"version {SUPPORTED_VERSION})")
+            f"versions {known})")
     return fmt
 
 
@@ -160,12 +166,14 @@ class Dataset:
     Per-task arrays (length T): key, alpha, phi, gdot, seed, N, status, strain, samples, message,
     source (index into `sources`) and row (the task's row in its source).
     Averages: `value(name)`, `error(name)`, `converged(name)` give [T] arrays (NaN / False where
-    a task lacks the quantity or is not finished).  Histograms, series and final configurations
+    a task lacks the quantity or is not finished); `extra(column, name)` the columns of
+    EXTRA_AVERAGES (tau_int, n_eff, ...), NaN where an input (format_version 1) has none.  Histograms, series and final configurations
     are read from the files when first asked for.
     """
 
-    def __init__(self, sources, tasks, names, value, error, converged, notes):
+    def __init__(self, sources, tasks, names, value, error, converged, notes, extra=None):
         self.sources = sources
+        self._extra = extra or {}
         for k, v in tasks.items():
             setattr(self, k, v)
         self.names = names
@@ -196,6 +204,14 @@ class Dataset:
 
     def converged(self, name):
         return self._column(self._converged, name, False)
+
+    def extra(self, column, name):
+        """[T] array of one of EXTRA_AVERAGES (tau_int, tau_int_error, n_eff, strain_needed)."""
+        if column not in EXTRA_AVERAGES:
+            raise KeyError(f"no averages column '{column}' (known: {', '.join(EXTRA_AVERAGES)})")
+        if column not in self._extra:
+            return np.full(len(self), np.nan)
+        return self._column(self._extra[column], name, np.nan)
 
     def status_name(self, i):
         return STATUS_NAMES.get(int(self.status[i]), f"status {int(self.status[i])}")
@@ -318,7 +334,23 @@ def _read_archive(path, f):
     value = f["averages/value"][()].astype(float)
     error = f["averages/error"][()].astype(float)
     conv = f["averages/converged"][()].astype(bool)
-    return params, _attrs(f), tasks, names, value, error, conv
+    extra = _read_extra(path, f, (T, Q), lambda a: a.astype(float))
+    return params, _attrs(f), tasks, names, value, error, conv, extra
+
+
+def _read_extra(path, f, shape, convert):
+    """The EXTRA_AVERAGES columns present in /averages (all NaN where missing)."""
+    extra = {}
+    for c in EXTRA_AVERAGES:
+        d = "averages/" + c
+        if d not in f:
+            extra[c] = np.full(shape, np.nan)
+            continue
+        a = convert(f[d][()])
+        if a.shape != shape:
+            raise NotAnArchiveError(f"'{path}': /{d} has shape {a.shape}, expected {shape}")
+        extra[c] = a
+    return extra
 
 
 def _read_result(path, f):
@@ -350,22 +382,29 @@ def _read_result(path, f):
     value = one(f["averages/value"][()])
     error = one(f["averages/error"][()])
     conv = one(f["averages/converged"][()]).astype(bool)
-    return params, _attrs(f), tasks, names, value, error, conv
+    extra = _read_extra(path, f, (1, len(names)), one)
+    return params, _attrs(f), tasks, names, value, error, conv, extra
 
 
-def read_source(path):
-    """One input file as (Source, tasks dict, names, value, error, converged)."""
+def read_source(path, with_extra=False):
+    """One input file as (Source, tasks dict, names, value, error, converged), and the dict of
+    EXTRA_AVERAGES columns after them when with_extra."""
     with _open(path) as f:
         fmt = _check_format(path, f)
         reader = _read_archive if fmt == ARCHIVE_FORMAT else _read_result
-        params, attrs, tasks, names, value, error, conv = reader(path, f)
+        params, attrs, tasks, names, value, error, conv, extra = reader(path, f)
     kind = "archive" if fmt == ARCHIVE_FORMAT else "result"
     # Values of unfinished tasks are meaningless whatever the file holds.
     unfinished = tasks["status"] != FINISHED
     value[unfinished] = np.nan
     error[unfinished] = np.nan
     conv[unfinished] = False
-    return Source(path, kind, params, attrs, len(tasks["key"])), tasks, names, value, error, conv
+    for a in extra.values():
+        a[unfinished] = np.nan
+    src = Source(path, kind, params, attrs, len(tasks["key"]))
+    if with_extra:
+        return src, tasks, names, value, error, conv, extra
+    return src, tasks, names, value, error, conv
 
 
 def _check_same_model(sources):
@@ -392,17 +431,18 @@ def load(paths):
         paths = [paths]
     if not paths:
         raise NotAnArchiveError("no input files given")
-    parts = [read_source(os.fspath(p)) for p in paths]
+    parts = [read_source(os.fspath(p), with_extra=True) for p in paths]
     sources = [p[0] for p in parts]
     _check_same_model(sources)
 
     names = []
-    for _, _, n, _, _, _ in parts:
+    for _, _, n, _, _, _, _ in parts:
         names += [q for q in n if q not in names]
     idx = {n: k for k, n in enumerate(names)}
     cols = {}
     values, errors, convs = [], [], []
-    for s, (src, tasks, n, v, e, c) in enumerate(parts):
+    extras = {c: [] for c in EXTRA_AVERAGES}
+    for s, (src, tasks, n, v, e, c, x) in enumerate(parts):
         T = len(tasks["key"])
         tasks = dict(tasks, source=np.full(T, s, dtype=np.int64), row=np.arange(T, dtype=np.int64))
         for k, a in tasks.items():
@@ -413,8 +453,13 @@ def load(paths):
         where = [idx[q] for q in n]
         V[:, where], E[:, where], C[:, where] = v, e, c
         values.append(V), errors.append(E), convs.append(C)
+        for col, a in x.items():
+            X = np.full((T, len(names)), np.nan)
+            X[:, where] = a
+            extras[col].append(X)
     tasks = {k: np.concatenate(a) for k, a in cols.items()}
     value, error, conv = np.vstack(values), np.vstack(errors), np.vstack(convs)
+    extra = {col: np.vstack(a) for col, a in extras.items()}
 
     # Duplicates of one trajectory.
     notes = []
@@ -436,4 +481,5 @@ def load(paths):
         else:
             ident[k] = i
     tasks = {k: a[keep] for k, a in tasks.items()}
-    return Dataset(sources, tasks, names, value[keep], error[keep], conv[keep], notes)
+    return Dataset(sources, tasks, names, value[keep], error[keep], conv[keep], notes,
+                   {col: a[keep] for col, a in extra.items()})

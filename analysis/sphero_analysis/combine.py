@@ -11,8 +11,9 @@ Rule (for each quantity, and each bin of a histogram):
   error      the larger of the two; `source` says which ("in-run" or "spread")
   converged  True only if every member's in-run error is converged
 
-Why the larger: the in-run (blocking) error can be low when a run is too short to see its
-slowest fluctuations, and a difference between seeds then shows it; the spread of two or three
+Why the larger: the in-run error (itself the larger of blocking and the Gamma method, see
+include/sphero/run/summary.hpp) can be low when a run is too short to see its slowest
+fluctuations, and a difference between seeds then shows it; the spread of two or three
 seeds, on the other hand, is itself uncertain by ~1/sqrt(2 (n - 1)), so it does not replace the
 in-run error when it is smaller.  Taking the maximum is conservative: for n = 2 members whose
 in-run errors are right, one error bar covers the truth 73 % of the time instead of 68 %

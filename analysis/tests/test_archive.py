@@ -61,9 +61,35 @@ def test_wrong_version(tmp_path):
     p = str(tmp_path / "a.h5")
     small_archive(p)
     with h5py.File(p, "a") as f:
-        f.attrs["format_version"] = 2
-    with pytest.raises(NotAnArchiveError, match="format_version 2.0 is not supported"):
+        f.attrs["format_version"] = 3
+    with pytest.raises(NotAnArchiveError, match="format_version 3.0 is not supported"):
         archive.load([p])
+
+
+def test_extra_averages_read_when_present_nan_from_version_1(tmp_path):
+    """format_version 2 adds tau_int, tau_int_error, n_eff, strain_needed [T,Q] to /averages;
+    a version-1 archive reads them as NaN."""
+    p = str(tmp_path / "a.h5")
+    small_archive(p)
+    ds = archive.load([p])
+    q = ds.names[0]
+    assert np.all(np.isnan(ds.extra("n_eff", q)))
+    with h5py.File(p, "a") as f:
+        f.attrs["format_version"] = np.float64(2)
+        T, Q = f["averages/value"].shape
+        for k, c in enumerate(archive.EXTRA_AVERAGES):
+            f["averages/" + c] = np.arange(T * Q, dtype=float).reshape(T, Q) + 1000 * k
+        status = f["tasks/status"][()]
+    ds = archive.load([p])
+    assert len(ds) == T and list(ds.row) == list(range(T))
+    fin = status == archive.FINISHED
+    for k, c in enumerate(archive.EXTRA_AVERAGES):
+        want = np.arange(T * Q, dtype=float).reshape(T, Q)[:, 0] + 1000 * k
+        got = ds.extra(c, q)
+        np.testing.assert_array_equal(got[fin], want[fin])
+        assert np.all(np.isnan(got[~fin]))  # unfinished: no values
+    with pytest.raises(KeyError):
+        ds.extra("tau", q)
 
 
 def test_incomplete_archive_names_the_dataset(tmp_path):

@@ -72,8 +72,10 @@ int show(const std::string& path) {
                   t.message.empty() ? "" : ": ", t.message.c_str());
     }
   }
-  std::printf("%zu finished, %zu failed, %zu to run; * error not converged (run longer)\n", done,
-              failed, h.tasks.size() - done - failed);
+  std::printf(
+      "%zu finished, %zu failed, %zu to run; * error not converged (too few effective samples, "
+      "or the error estimates disagree: run longer)\n",
+      done, failed, h.tasks.size() - done - failed);
   return 0;
 }
 
