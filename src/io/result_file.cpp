@@ -112,14 +112,15 @@ void write_task_result(const std::string& path, const TaskParams& params, const 
     }
     {
       Handle g(make_group(ck, f, "averages"), H5Gclose);
-      attr_string(ck, g, "description",
-                  "value +- error (one standard deviation: the larger of blocking, with a "
-                  "jackknife over the same blocks for non-linear quantities, and Wolff's Gamma "
-                  "method); converged = 1: the error is trusted (n_eff >= the calibrated "
-                  "threshold, the two estimates agree, no drift between the run's quarters); "
-                  "tau_int, tau_int_error: integrated autocorrelation time in units of strain; "
-                  "n_eff: effective independent samples; strain_needed: sampled strain (after "
-                  "the transient) at which converged would be set");
+      attr_string(
+          ck, g, "description",
+          "value +- error (one standard deviation: the larger of blocking, with a "
+          "jackknife over the same blocks for non-linear quantities, and Wolff's Gamma "
+          "method); converged = 1: the error is trusted (n_eff >= the calibrated "
+          "threshold, the two estimates agree, the run's 16 pieces scatter as the error says); "
+          "tau_int, tau_int_error: integrated autocorrelation time in units of strain; "
+          "n_eff: effective independent samples; strain_needed: sampled strain (after "
+          "the transient) at which converged would be set");
       std::vector<std::string> names;
       std::vector<double> val, err, conv, n, bs, tau, dtau, neff, needed;
       for (const auto& [k, e] : summary) {

@@ -12,19 +12,20 @@
 
 namespace sphero {
 
-double drift_chi2(const std::vector<double>& x, double error) {
-  const std::size_t len = x.size() / kDriftPieces;
+double drift_chi2(const std::vector<double>& x, double error, std::size_t pieces) {
+  const std::size_t len = pieces ? x.size() / pieces : 0;
   if (len == 0 || !(error > 0)) return 0.0;
-  double m[kDriftPieces] = {}, all = 0;
-  for (std::size_t q = 0; q < kDriftPieces; ++q) {
+  std::vector<double> m(pieces, 0.0);
+  double all = 0;
+  for (std::size_t q = 0; q < pieces; ++q) {
     for (std::size_t i = q * len; i < (q + 1) * len; ++i) m[q] += x[i];
     m[q] /= double(len);
     all += m[q];
   }
-  all /= double(kDriftPieces);
+  all /= double(pieces);
   double chi2 = 0;
   for (const double v : m) chi2 += (v - all) * (v - all);
-  return chi2 / (double(kDriftPieces) * error * error);
+  return chi2 / (double(pieces) * error * error);
 }
 
 void apply_error_rule(Estimate& e, double blocking_error, double blocking_uncertainty,
@@ -63,7 +64,9 @@ void apply_error_rule(Estimate& e, double blocking_error, double blocking_uncert
   // Gamma's own error is in samples: tau_samples equals gamma.tau_int when its error is used.
   e.tau_int_error =
       use_blocking ? 2 * e.tau_int * blocking_uncertainty / eb : gamma.tau_int_error * to_strain;
-  const bool steady = drift_chi2(series, e.error) < kDriftChi2;
+  bool steady = true;
+  for (const DriftTest& t : kDriftTests)
+    steady = steady && drift_chi2(series, e.error, t.pieces) < t.chi2;
   e.converged = gamma.window_found && agree && steady && e.n_eff >= options.min_n_eff;
   e.strain_needed = options.min_n_eff * 2 * tau_samples * to_strain;
   if (!gamma.window_found || !agree || !steady)

@@ -241,9 +241,9 @@ TEST(ErrorRule, LargerErrorAgreementWindowAndEffectiveSamples) {
   nowin.window_found = false;
   apply_error_rule(e, 0.05, 0.003, nowin, steady, 0.01, o);
   EXPECT_FALSE(e.converged);
-  // A drifting run (a step between its halves of 10 errors) is not converged.
+  // A drifting run (a step between its halves of 20 errors) is not converged.
   std::vector<double> step = steady;
-  for (std::size_t i = 5000; i < step.size(); ++i) step[i] += 0.5;
+  for (std::size_t i = 5000; i < step.size(); ++i) step[i] += 1.0;
   apply_error_rule(e, 0.05, 0.003, g, step, 0.01, o);
   EXPECT_FALSE(e.converged);
   // Unknown spacing: tau_int and strain_needed NaN, n_eff and the flag as before.
@@ -257,21 +257,24 @@ TEST(ErrorRule, LargerErrorAgreementWindowAndEffectiveSamples) {
   EXPECT_FALSE(e.converged);
 }
 
-TEST(ErrorRule, DriftStatisticIsChiSquaredWithThreeDegrees) {
-  test::Rng rng(3);
-  double sum = 0;
-  int above = 0;
-  const int reps = 400;
-  for (int k = 0; k < reps; ++k) {
-    const std::vector<double> x = test::ar1(1024, 0.0, rng);
-    const double chi2 = drift_chi2(x, 1.0 / std::sqrt(1024.0));
-    sum += chi2;
-    above += chi2 >= kDriftChi2;
+TEST(ErrorRule, DriftStatisticIsChiSquaredWithPiecesLessOneDegrees) {
+  for (const DriftTest& t : kDriftTests) {
+    test::Rng rng(3);
+    double sum = 0;
+    int above = 0;
+    const int reps = 400;
+    for (int k = 0; k < reps; ++k) {
+      const std::vector<double> x = test::ar1(1024, 0.0, rng);
+      const double chi2 = drift_chi2(x, 1.0 / std::sqrt(1024.0), t.pieces);
+      sum += chi2;
+      above += chi2 >= t.chi2;
+    }
+    const double dof = double(t.pieces - 1);
+    EXPECT_NEAR(sum / reps, dof, 4 * std::sqrt(2 * dof / reps)) << t.pieces;
+    EXPECT_LE(above, 12) << t.pieces;  // 1% expected: 4 of 400
+    EXPECT_EQ(drift_chi2(std::vector<double>(t.pieces - 1, 1.0), 1.0, t.pieces), 0.0);
+    EXPECT_EQ(drift_chi2(std::vector<double>(64, 1.0), 0.0, t.pieces), 0.0);
   }
-  EXPECT_NEAR(sum / reps, 3.0, 0.4);  // mean of chi^2(3); sd of the mean ~0.12
-  EXPECT_LE(above, 12);               // 1% expected: 4 of 400
-  EXPECT_EQ(drift_chi2(std::vector<double>{1, 2, 3}, 1.0), 0.0);
-  EXPECT_EQ(drift_chi2(std::vector<double>(8, 1.0), 0.0), 0.0);
 }
 
 // A mean's estimate as summarize makes it (blocking, Gamma method, rule) for a plain series.

@@ -11,14 +11,19 @@
 //   tau_int   integrated autocorrelation time in units of strain, the one that error implies:
 //             error^2 = 2 tau_int var / (n spacing), var the bias-corrected variance of the samples
 //   n_eff     effective number of independent samples, var / error^2 = n / (2 tau_int / spacing)
-//   converged n_eff >= min_n_eff, the Gamma method found its window, and the two errors agree
-//             within agreement_sigmas combined uncertainties (blocking: error / sqrt(2 (N_b - 1)),
-//             Gamma: error sqrt((W + 1/2) / n)). Meaning: the error is trusted to about 20%;
-//             the threshold is calibrated on real runs (README,
+//   converged n_eff >= min_n_eff, the Gamma method found its window, the two errors agree within
+//             agreement_sigmas combined uncertainties (blocking: error / sqrt(2 (N_b - 1)), Gamma:
+//             error sqrt((W + 1/2) / n)), and the run's pieces agree with that error: the means of
+//             its 4 and of its 16 equal pieces scatter as it says (drift_chi2 below chi^2_0.99
+//             with 3 and 15 degrees of freedom: 11.34, 30.58). That last test sees a slow mode the
+//             other two miss: one too small in Gamma(t) to stop the window (the slow part of a
+//             mostly fast quantity), or a drift, shows up as pieces that differ by more than the
+//             error allows. Meaning: the error is trusted to about 20% (spread over error between
+//             0.8 and 1.25); min_n_eff is calibrated on real runs (README,
 //             tests/validation/test_error_calibration.cpp).
 //   strain_needed  the sampled strain (after the transient) at which n_eff reaches min_n_eff at the
-//             present tau_int; where the estimators disagree or no window was found, at least
-//             twice the present length (the slow mode's time is not known yet).
+//             present tau_int; where another condition fails, at least twice the present length
+//             (the slow mode's time is not known yet).
 #include <limits>
 #include <map>
 #include <string>
@@ -64,12 +69,15 @@ void apply_error_rule(Estimate& e, double blocking_error, double blocking_uncert
                       const GammaResult& gamma, const std::vector<double>& series, double spacing,
                       const SummaryOptions& options);
 
-// The drift statistic: sum over the kDriftPieces equal quarters q of (m_q - mbar)^2 /
-// (kDriftPieces error^2), chi^2 with 3 degrees of freedom when the quarters are independent and
-// error is the error of the whole run's mean (a quarter's is 2 error). 0 for error 0 or fewer
-// than kDriftPieces samples.
-constexpr std::size_t kDriftPieces = 4;
-constexpr double kDriftChi2 = 11.3449;  // chi^2_0.99(3)
-double drift_chi2(const std::vector<double>& x, double error);
+// The drift statistic: sum over P equal pieces q of (m_q - mbar)^2 / (P error^2), chi^2 with
+// P - 1 degrees of freedom when the pieces are independent and error is the error of the whole
+// run's mean (a piece's is sqrt(P) error). 0 for error 0 or fewer than P samples. Four pieces
+// see a slow drift best, sixteen a slow part of a mostly fast quantity.
+struct DriftTest {
+  std::size_t pieces;
+  double chi2;  // chi^2_0.99(pieces - 1)
+};
+constexpr DriftTest kDriftTests[] = {{4, 11.3449}, {16, 30.5779}};
+double drift_chi2(const std::vector<double>& x, double error, std::size_t pieces);
 
 }  // namespace sphero
