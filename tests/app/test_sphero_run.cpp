@@ -693,6 +693,11 @@ TEST_F(SpheroRun, ResultFileIsSelfDescribing) {
   const Outcome o = run_task(task_args(p) + Args{"-series_every", "2"}, "r");
   ASSERT_EQ(o.code, kExitOk) << o.out;
   const std::string path = file("r.h5");
+  // A run this short (40 samples) has no converged error: the done line says which and how long
+  // a run would do (the largest strain_needed, plus the transient for -strain).
+  EXPECT_TRUE(contains(o.out, "sphero-run: errors not converged for ")) << o.out;
+  EXPECT_TRUE(contains(o.out, "they need a sampled strain of ")) << o.out;
+  EXPECT_TRUE(contains(o.out, ": run with -strain ")) << o.out;
 
   EXPECT_EQ(read_result_string_attribute(path, "/", "format"), "sphero-task-result");
   EXPECT_EQ(read_result_attributes(path, "/").at("format_version")[0], 2);
