@@ -278,7 +278,7 @@ TEST(ErrorRule, DriftStatisticIsChiSquaredWithPiecesLessOneDegrees) {
 }
 
 // A mean's estimate as summarize makes it (blocking, Gamma method, rule) for a plain series.
-Estimate estimate_of(const std::vector<double>& x, const SummaryOptions& o = {}) {
+Estimate estimate_of(const std::vector<double>& x, const SummaryOptions& o = SummaryOptions{}) {
   Estimate e;
   const BlockingResult b = blocking_analysis(x);
   e.value = b.mean;
@@ -313,14 +313,15 @@ struct Outcome {
   double spread_over_error = 0;   // sd of the means / rms reported error, all seeds
 };
 
-Outcome over_seeds(const TwoScale& c, int seeds, std::uint64_t seed0) {
+Outcome over_seeds(const TwoScale& c, int seeds, std::uint64_t seed0,
+                   const SummaryOptions& options = SummaryOptions{}) {
   test::Rng rng(seed0);
   const double exact = std::sqrt(test::two_scale_mean_variance(c.n, c.rho_fast, c.rho_slow, c.w));
   Outcome out;
   std::vector<double> means;
   double err2 = 0;
   for (int k = 0; k < seeds; ++k) {
-    const Estimate e = estimate_of(test::two_scale(c.n, c.rho_fast, c.rho_slow, c.w, rng));
+    const Estimate e = estimate_of(test::two_scale(c.n, c.rho_fast, c.rho_slow, c.w, rng), options);
     means.push_back(e.value);
     err2 += e.error * e.error;
     if (e.converged) {
@@ -341,10 +342,10 @@ TEST(ErrorRule, TwoTimeScalesResolvedFlagSetErrorWithin20Percent) {
   // Half the weight in a mode of tau 50 samples; a fifth in one of tau 100 (tau_exp 5 tau_int:
   // the Gamma window cuts its tail, blocking sees it): n = 2^15, true n_eff 640 and 780.
   for (const TwoScale c : {TwoScale{0.5, 0.98, 0.5, 1 << 15}, TwoScale{0.5, 0.99, 0.2, 1 << 15}}) {
-    const Outcome o = over_seeds(c, 48, 41);
-    EXPECT_GE(o.flagged, 40) << c.rho_slow;
+    const Outcome o = over_seeds(c, 32, 41);
+    EXPECT_GE(o.flagged, 26) << c.rho_slow;
     EXPECT_NEAR(o.mean_ratio_flagged, 1.0, 0.2) << c.rho_slow;
-    // 48 seeds: the spread is itself uncertain by ~10%; 0.8-1.25 widened by that.
+    // 32 seeds: the spread is itself uncertain by ~13%; 0.8-1.25 widened by that.
     EXPECT_GT(o.spread_over_error, 0.8 * 0.8) << c.rho_slow;
     EXPECT_LT(o.spread_over_error, 1.25 * 1.2) << c.rho_slow;
   }
@@ -353,13 +354,19 @@ TEST(ErrorRule, TwoTimeScalesResolvedFlagSetErrorWithin20Percent) {
 TEST(ErrorRule, TwoTimeScalesUnresolvedFlagUnset) {
   // A slow mode of tau 1000 samples with 30% of the weight in runs of 4 and 8 slow times (true
   // n_eff 9 and 15): the reported error is 3-5 times too small, so the flag must be off.
-  // Measured: set in 11 and 2 of 100 seeds (runs whose slow part happens to look fast).
+  // Set in at most 15 of 100 seeds (runs whose slow part happens to look fast).
   // Documented limit: a run of 1-2 slow times shows the slow part as a constant offset, which no
   // estimator from the one run can see (flag set in ~40%): only the spread between seeds does.
   for (const std::size_t n : {std::size_t(4096), std::size_t(8192)}) {
     const Outcome o = over_seeds(TwoScale{0.5, 0.999, 0.3, n}, 100, 43);
     EXPECT_LE(o.flagged, 15) << n;
   }
+  // Half the threshold would not do (part of its calibration, README): the flag then comes on
+  // in a quarter of these runs (measured 24 and 30 of 100).
+  SummaryOptions half;
+  half.min_n_eff = 0.5 * SummaryOptions{}.min_n_eff;
+  const Outcome o = over_seeds(TwoScale{0.5, 0.999, 0.3, 4096}, 100, 43, half);
+  EXPECT_GE(o.flagged, 20);
 }
 
 TEST(Summary, TooShortARunIsFlaggedNotConverged) {

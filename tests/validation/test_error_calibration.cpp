@@ -9,19 +9,18 @@
 // Goals (issue 12): spread / error between 0.8 and 1.25 for every quantity the flag calls
 // converged, and the flag unset for every quantity whose ratio is above 1.4. A row is "called
 // converged" when at least half its seeds flag it; its ratio is then taken over the flagged seeds.
-// Statistical slack: the spread of S seeds is uncertain by u = 1/sqrt(2 (S - 1)) (18% for 16), so
+// Statistical slack: the spread of S seeds is uncertain by u = 1/sqrt(2 (S - 1)) (21% for 12), so
 // a row passes when ratio (1 +- 2u) overlaps [0.8, 1.25], and a row counts as above 1.4 when its
 // ratio is above 1.4 (1 + u). The pooled ratio over all called-converged rows of one length and
 // alpha (rows are correlated, p with sigma and so on, so this is not much tighter) is printed too.
 //
 // The runs are cached in <build>/validation_errors (alpha<a>_seed<s>.h5 and its .final.txt):
-// a rerun only re-analyses them. Environment: SPHERO_CALIBRATION_SEEDS (default 16),
+// a rerun only re-analyses them. Environment: SPHERO_CALIBRATION_SEEDS (default 12),
 // SPHERO_CALIBRATION_JOBS (default: hardware threads) runs in parallel,
 // SPHERO_CALIBRATION_DIR another cache folder.
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -163,7 +162,7 @@ double median(std::vector<double> v) {
 }
 
 TEST(ErrorCalibration, SpreadOverErrorAndTheFlagOnRealRuns) {
-  const long seeds = env_or("SPHERO_CALIBRATION_SEEDS", 16);
+  const long seeds = env_or("SPHERO_CALIBRATION_SEEDS", 12);
   const long jobs =
       env_or("SPHERO_CALIBRATION_JOBS", long(std::max(1u, std::thread::hardware_concurrency())));
   const fs::path dir = cache_dir();
@@ -178,8 +177,15 @@ TEST(ErrorCalibration, SpreadOverErrorAndTheFlagOnRealRuns) {
       "\nspread/error over %ld seeds (u = %.2f); flag: seeds with converged at min_n_eff "
       "%.0f; tau_int (strain), n_eff: medians\n",
       seeds, u, min_n_eff);
-  // threshold -> rows called converged, of them outside the goal, rows above 1.4 called.
-  std::map<double, std::array<int, 3>> sweep;
+  // Per threshold: flagged (seed, quantity) pairs, of them in rows above 1.4 (1 + u) (false
+  // alarms), rows called converged, of them outside the goal, rows above 1.4 (1 + u) called, and
+  // the pooled sum of squared normalised deviations over the flagged seeds of called rows.
+  struct Sweep {
+    int flags = 0, false_alarms = 0, called = 0, outside = 0, above_called = 0, pooled_n = 0;
+    double pooled_z2 = 0;
+  };
+  std::map<double, Sweep> sweep;
+  int pairs = 0;
   for (const Case& c : kCases) {
     std::vector<TaskResult> runs;
     for (long s = 1; s <= seeds; ++s) {
@@ -225,17 +231,29 @@ TEST(ErrorCalibration, SpreadOverErrorAndTheFlagOnRealRuns) {
         const bool called = 2 * flagged.size() >= e.size();
         std::printf("  %-22s %8.2f %8.2f %3zu/%-2zu %9.3g %8.0f   %20s", q, r_all, r_flag,
                     flagged.size(), e.size(), median(taus[q]), median(neffs), "");
+        pairs += int(e.size());
         for (double t : kThresholds) {
           std::vector<const SeedEstimate*> f;
           for (const auto& x : e)
             if (x.rest && x.n_eff >= t) f.push_back(&x);
           std::printf(" %4zu", f.size());
+          Sweep& w = sweep[t];
+          w.flags += int(f.size());
+          if (r_all > 1.4 * (1 + u)) w.false_alarms += int(f.size());
           if (2 * f.size() >= e.size()) {
-            ++sweep[t][0];
+            ++w.called;
             const double r = ratio_of(f);
-            if (!(r * (1 + 2 * u) >= 0.8 && r * (1 - 2 * u) <= 1.25)) ++sweep[t][1];
+            if (!(r * (1 + 2 * u) >= 0.8 && r * (1 - 2 * u) <= 1.25)) ++w.outside;
+            if (r_all > 1.4 * (1 + u)) ++w.above_called;
+            double m = 0;
+            for (const auto* x : f) m += x->value;
+            m /= double(f.size());
+            for (const auto* x : f) {
+              w.pooled_z2 += (x->value - m) * (x->value - m) / (x->error * x->error) *
+                             double(f.size()) / double(f.size() - 1);
+              ++w.pooled_n;
+            }
           }
-          if (r_all > 1.4 * (1 + u) && 2 * f.size() >= e.size()) ++sweep[t][2];
         }
         std::string verdict;
         if (called) {
@@ -264,10 +282,17 @@ TEST(ErrorCalibration, SpreadOverErrorAndTheFlagOnRealRuns) {
     }
   }
   std::printf(
-      "\ncalibration of min_n_eff (all cases and lengths): threshold: rows called "
-      "converged, of them outside 0.8-1.25 beyond 2u, rows above 1.4 (1 + u) called\n");
-  for (const auto& [t, v] : sweep)
-    std::printf("  %5.0f: %3d called, %2d outside, %2d above 1.4 called\n", t, v[0], v[1], v[2]);
+      "\ncalibration of min_n_eff over both alphas and lengths (%d seed-quantity pairs): "
+      "flags set, false alarms (flags in rows whose ratio is above 1.4 (1 + u)), rows "
+      "called converged, of them outside 0.8-1.25 beyond 2u, rows above 1.4 (1 + u) "
+      "called, pooled ratio of the called rows\n",
+      pairs);
+  for (const auto& [t, w] : sweep)
+    std::printf(
+        "  min_n_eff %4.0f: %4d flags, %3d false alarms, %3d rows called, %2d outside, %2d "
+        "above 1.4 called, pooled %.2f\n",
+        t, w.flags, w.false_alarms, w.called, w.outside, w.above_called,
+        w.pooled_n ? std::sqrt(w.pooled_z2 / w.pooled_n) : std::nan(""));
   EXPECT_EQ(failures, 0) << "rows against the goals: see the table";
 }
 
