@@ -9,10 +9,13 @@
 // Goals (issue 12): spread / error between 0.8 and 1.25 for every quantity the flag calls
 // converged, and the flag unset for every quantity whose ratio is above 1.4. A row is "called
 // converged" when at least half its seeds flag it; its ratio is then taken over the flagged seeds.
-// Statistical slack: the spread of S seeds is uncertain by u = 1/sqrt(2 (S - 1)) (21% for 12), so
-// a row passes when ratio (1 +- 2u) overlaps [0.8, 1.25], and a row counts as above 1.4 when its
-// ratio is above 1.4 (1 + u). The pooled ratio over all called-converged rows of one length and
-// alpha (rows are correlated, p with sigma and so on, so this is not much tighter) is printed too.
+// Statistical slack: the spread of k seeds is uncertain by u = 1/sqrt(2 (k - 1)) (21% for 12,
+// k the seeds the ratio is taken over). The table has some 15-30 called rows, so a per-row test at
+// 2u (5% two-sided) would fail about one row by chance: a row fails when ratio (1 +- 3u) misses
+// [0.8, 1.25] (3u: about 5% for the whole table, Bonferroni over ~20 rows); rows outside at 2u
+// are marked, not failed. A row counts as above 1.4 when its ratio exceeds 1.4 (1 + u). The pooled
+// ratio over all called-converged rows of one length and alpha (rows are correlated, p with sigma
+// and so on, so this is not much tighter) is printed too.
 //
 // The runs are cached in <build>/validation_errors (alpha<a>_seed<s>.h5 and its .final.txt):
 // a rerun only re-analyses them. Environment: SPHERO_CALIBRATION_SEEDS (default 12),
@@ -243,7 +246,8 @@ TEST(ErrorCalibration, SpreadOverErrorAndTheFlagOnRealRuns) {
           if (2 * f.size() >= e.size()) {
             ++w.called;
             const double r = ratio_of(f);
-            if (!(r * (1 + 2 * u) >= 0.8 && r * (1 - 2 * u) <= 1.25)) ++w.outside;
+            const double uf = 1.0 / std::sqrt(2.0 * double(f.size() - 1));
+            if (!(r * (1 + 3 * uf) >= 0.8 && r * (1 - 3 * uf) <= 1.25)) ++w.outside;
             if (r_all > 1.4 * (1 + u)) ++w.above_called;
             double m = 0;
             for (const auto* x : f) m += x->value;
@@ -257,9 +261,12 @@ TEST(ErrorCalibration, SpreadOverErrorAndTheFlagOnRealRuns) {
         }
         std::string verdict;
         if (called) {
-          if (!(r_flag * (1 + 2 * u) >= 0.8 && r_flag * (1 - 2 * u) <= 1.25)) {
-            verdict = "  <- ratio outside 0.8-1.25 beyond 2u";
+          const double uf = 1.0 / std::sqrt(2.0 * double(flagged.size() - 1));
+          if (!(r_flag * (1 + 3 * uf) >= 0.8 && r_flag * (1 - 3 * uf) <= 1.25)) {
+            verdict = "  <- ratio outside 0.8-1.25 beyond 3u: fails";
             ++failures;
+          } else if (!(r_flag * (1 + 2 * uf) >= 0.8 && r_flag * (1 - 2 * uf) <= 1.25)) {
+            verdict = "  <- ratio outside 0.8-1.25 beyond 2u (within 3u)";
           }
           double m = 0;
           for (const auto* x : flagged) m += x->value;
@@ -284,7 +291,7 @@ TEST(ErrorCalibration, SpreadOverErrorAndTheFlagOnRealRuns) {
   std::printf(
       "\ncalibration of min_n_eff over both alphas and lengths (%d seed-quantity pairs): "
       "flags set, false alarms (flags in rows whose ratio is above 1.4 (1 + u)), rows "
-      "called converged, of them outside 0.8-1.25 beyond 2u, rows above 1.4 (1 + u) "
+      "called converged, of them outside 0.8-1.25 beyond 3u, rows above 1.4 (1 + u) "
       "called, pooled ratio of the called rows\n",
       pairs);
   for (const auto& [t, w] : sweep)
