@@ -16,9 +16,10 @@ target_include_directories(sphero_physics PUBLIC
   ${PROJECT_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(sphero_physics PUBLIC sphero_flags Eigen3::Eigen)
 # GCC's basic-block vectoriser turns complex products (a b - c d, a d + c b) into fused
-# multiply-add/subtract instructions even with -ffp-contract=off; the contact-location means
-# must give the same bits one stretch at a time and in batches (which vectorise over stretches),
-# so that file is built without it. (GCC 12; test StretchesAddedTogetherGiveTheBits...)
+# multiply-add/subtract instructions even with -ffp-contract=off (GCC 12). The contact-location
+# sums (exp(i m vartheta) of points and stretches) are complex products inlined into several
+# callers, whose bits must not depend on which caller the vectoriser fused: that file is built
+# without it (objdump shows no fused instruction in it then).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/measure/contact_location.cpp
     PROPERTIES COMPILE_OPTIONS -fno-tree-slp-vectorize)

@@ -1,4 +1,5 @@
-// Plain scalar kernel: the contact law pair by pair. Slow, obviously right.
+// Plain scalar kernel: the pair law pair by pair, the full contact (the midpoint rule) where it
+// flags near-parallel rods. Slow, obviously right.
 #include "kernels.hpp"
 #include "sphero/forces/contact.hpp"
 
@@ -6,13 +7,24 @@ namespace sphero::detail {
 
 void reference_forces(const Configuration& c, const std::int32_t* first, const std::int32_t* second,
                       std::size_t npairs, bool extras, ForceResult& out) {
+  const ImageFrame frame(c.box);
   for (std::size_t k = 0; k < npairs; ++k) {
     const std::size_t i = first[k], j = second[k];
     double dx = c.x[i] - c.x[j], dy = c.y[i] - c.y[j];
-    c.box.nearest_image(dx, dy);
+    frame.nearest_image(dx, dy);
+    PairLaw law({dx, dy, c.ux[i], c.uy[i], c.ux[j], c.uy[j], c.A[i], c.A[j]}, c.R[i], c.R[j]);
+    law.evaluate();
     Contact ct;
-    const ContactStatus st = evaluate_contact(
-        {dx, dy, c.ux[i], c.uy[i], c.ux[j], c.uy[j], c.A[i], c.A[j]}, c.R[i], c.R[j], ct);
+    ContactStatus st = ContactStatus::Apart;
+    if (law.near_parallel) {
+      st = evaluate_contact(law, ct);
+    } else if (law.crossed) {
+      st = ContactStatus::Crossed;
+    } else if (law.touching) {
+      st = ContactStatus::Touching;
+      ct.fx = law.fx, ct.fy = law.fy, ct.torque_i = law.torque_i, ct.torque_j = law.torque_j;
+      ct.energy = law.energy, ct.r = law.r, ct.d = law.d;
+    }
     if (st == ContactStatus::Crossed) {
       if (out.crossed_i < 0) out.crossed_i = int(i), out.crossed_j = int(j);
       continue;
@@ -31,8 +43,9 @@ void reference_forces(const Configuration& c, const std::int32_t* first, const s
       out.wyx += dy * ct.fx;
       out.wyy += dy * ct.fy;
       ++out.contacts;
-      if (ct.r < 0.05 * ct.d) ++out.deep_contacts;
-      if (ct.r / ct.d < out.min_r_over_d) out.min_r_over_d = ct.r / ct.d;
+      const double rod = ct.r / ct.d;
+      if (rod < 0.05) ++out.deep_contacts;
+      if (rod < out.min_r_over_d) out.min_r_over_d = rod;
       if (ct.r < out.min_gap[i]) out.min_gap[i] = ct.r;
       if (ct.r < out.min_gap[j]) out.min_gap[j] = ct.r;
     }

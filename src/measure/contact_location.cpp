@@ -36,50 +36,17 @@ std::complex<double> exp2i_of_arc(double l, double alpha) {
   return exp2i(std::cos(phi) - alpha, std::sin(phi));
 }
 
-// atanh t = t + t^3/3 + ... + t^(2 Terms + 1)/(2 Terms + 1), Horner in t^2 (unrolled: it
-// vectorises).
-template <int Terms>
-inline double atanh_series(double t) {
-  const double t2 = t * t;
-  double p = 1.0 / (2 * Terms + 1);
-#pragma GCC unroll 32
-  for (int j = Terms - 1; j >= 1; --j) p = 1.0 / (2 * j + 1) + t2 * p;
-  return t + t * (t2 * p);
-}
-
-// (1/2) ln((1 + b^2)/(1 + a^2)) = atanh s, s = (b - a)(b + a)/(2 + a^2 + b^2), to within about
-// 6 ulp, without library calls or branches (it vectorises): for |s| <= 0.3 the series of atanh s
-// (17 terms: 0.3^34/35 < 2^-60), otherwise (1/2) ln x of x = (1 + b^2)/(1 + a^2) = 2^e m with
-// m in [1/sqrt 2, sqrt 2), ln m = 2 atanh((m - 1)/(m + 1)), |(m - 1)/(m + 1)| <= 0.172 (11 terms).
-// Neither form cancels: s is exact to rounding however short the stretch, and x is far from 1.
-inline double half_log_ratio(double a, double b) {
-  const double s = (b - a) * (b + a) / (2 + a * a + b * b);
-  const double x = (1 + b * b) / (1 + a * a);
-  std::uint64_t bits;
-  std::memcpy(&bits, &x, sizeof bits);
-  const std::uint64_t mantissa = (bits & 0x000fffffffffffffULL) | 0x3ff0000000000000ULL;
-  double m;
-  std::memcpy(&m, &mantissa, sizeof m);
-  double e = double(std::int64_t((bits >> 52) & 0x7ff) - 1023);
-  const bool high = m > 1.4142135623730951;
-  m = high ? 0.5 * m : m;
-  e = high ? e + 1 : e;
-  constexpr double kLn2Hi = 6.93147180369123816490e-01;  // e * kLn2Hi is exact for |e| < 2^11
-  constexpr double kLn2Lo = 1.90821492927058770002e-10;
-  const double ln_x = e * kLn2Hi + (e * kLn2Lo + 2 * atanh_series<11>((m - 1) / (m + 1)));
-  return std::abs(s) <= 0.3 ? atanh_series<17>(s) : 0.5 * ln_x;
-}
-
 // Means of exp(2 i k vartheta) = ((u + i)/(u - i))^k, k = 1, 2, 3 (m = 2, 4, 6), over u in
 // [a, b], b > a, in closed form. With (u + i)/(u - i) = 1 + 2i/(u - i) the mean is
 //   1 + sum_{j>=1} C(k, j) (2i)^j D_j / (b - a),
 //   D_1 = log((b - i)/(a - i)),  D_j = (w_b^(j-1) - w_a^(j-1)) / (1 - j),  w = 1/(u - i).
 // Both are free of cancellation: (b - i)/(a - i) = (1 + ab + i (b - a))/(1 + a^2) has its
-// argument in (0, pi) (so log = half_log_ratio + i atan2(b - a, 1 + ab)) and
+// argument in (0, pi) and modulus squared (1 + b^2)/(1 + a^2), so
+// log = atanh((b - a)(b + a)/(2 + a^2 + b^2)) + i atan2(b - a, 1 + ab) (the atanh argument is
+// exact to rounding however short the stretch), and
 // w_b^n - w_a^n = -(b - a) w_a w_b S_n with S_n = sum_{p<n} w_b^p w_a^(n-1-p), so the length
 // divides out exactly and short stretches need no special treatment:
 //   D_2 / (b - a) = w_a w_b,  D_3 / (b - a) = w_a w_b (w_a + w_b) / 2.
-// Plain real arithmetic without branches: a loop over stretches vectorises.
 struct FlatOrders {
   double re[3], im[3];
 };
@@ -89,7 +56,8 @@ inline FlatOrders flat_orders(double a, double b) {
   const double war = a * ia, wai = ia, wbr = b * ib, wbi = ib;
   const double wabr = war * wbr - wai * wbi, wabi = war * wbi + wai * wbr;
   // The terms without their C(k, j): (2i) D_1/len, (2i)^2 D_2/len, (2i)^3 D_3/len.
-  const double d1r = half_log_ratio(a, b) * il, d1i = atan2_fast(len, 1 + a * b) * il;
+  const double half_log = std::atanh((b - a) * (b + a) / (2 + a * a + b * b));
+  const double d1r = half_log * il, d1i = std::atan2(len, 1 + a * b) * il;
   const double t1r = -2 * d1i, t1i = 2 * d1r;
   const double t2r = -4 * wabr, t2i = -4 * wabi;
   const double sr = war + wbr, si = wai + wbi;
@@ -195,16 +163,6 @@ bool add_stretch_to(const LocationBins& bins, double* r, std::vector<double>& sh
   return true;
 }
 
-// The means of many stretches [a_k, b_k] (b_k > a_k, or any finite dummy where ok is false) at
-// once: the loop vectorises. Orders of stretch k at re[k + q n], im[k + q n].
-void batch_orders(double alpha, std::size_t n, const double* __restrict a,
-                  const double* __restrict b, double* __restrict re, double* __restrict im) {
-  for (std::size_t k = 0; k < n; ++k) {
-    const FlatOrders z = flat_orders(alpha - (b[k] - kHalfPi), alpha - (a[k] - kHalfPi));
-    for (std::size_t q = 0; q < 3; ++q) re[k + q * n] = z.re[q], im[k + q * n] = z.im[q];
-  }
-}
-
 }  // namespace
 
 double arc_from_angle(double vartheta, double alpha) {
@@ -296,26 +254,7 @@ void LocationSample::add_stretch(double lambda_lo, double lambda_hi, double w, d
 
 void LocationSample::add_stretches(std::size_t n, const double* lambda_lo, const double* lambda_hi,
                                    const double* f, double w) {
-  lo_.resize(n), hi_.resize(n), open_.resize(n), re_.resize(3 * n), im_.resize(3 * n);
-  for (std::size_t k = 0; k < n; ++k) {
-    double a, b;
-    open_[k] = clamp_stretch(bins_, lambda_lo[k], lambda_hi[k], a, b);
-    lo_[k] = a;
-    hi_[k] = open_[k] ? b : a + 1;  // a stretch of any length stands in for a point
-  }
-  batch_orders(bins_.alpha(), n, lo_.data(), hi_.data(), re_.data(), im_.data());
-  for (std::size_t k = 0; k < n; ++k) {
-    if (open_[k]) {
-      const Orders z = {
-          {{re_[k], im_[k]}, {re_[k + n], im_[k + n]}, {re_[k + 2 * n], im_[k + 2 * n]}}};
-      add_stretch_row(bins_, row_.data(), shares_, lo_[k], hi_[k], z, w, f[k]);
-    } else {
-      // A point (as add_stretch): its orders from the point itself.
-      add_point_to(bins_, row_.data(), lo_[k],
-                   orders_of(exp2i_of_arc(bins_.fold(lo_[k]), bins_.alpha())), w, f[k]);
-    }
-    flat_weight_ += w;
-  }
+  for (std::size_t k = 0; k < n; ++k) add_stretch(lambda_lo[k], lambda_hi[k], w, f[k]);
 }
 
 double LocationSample::weight() const {

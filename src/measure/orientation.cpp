@@ -7,7 +7,6 @@
 
 #include "sphero/core/error.hpp"
 #include "sphero/geometry/shape.hpp"
-#include "sphero/measure/contact_location.hpp"  // atan2_fast
 #include "sphero/stats/jackknife.hpp"
 
 namespace sphero {
@@ -78,7 +77,7 @@ void OrientationHistogram::add_unit(double c2, double s2, double theta) {
 
 void OrientationHistogram::add(double ux, double uy) {
   const double q = ux * ux + uy * uy;
-  add_unit((ux * ux - uy * uy) / q, 2 * ux * uy / q, atan2_fast(uy, ux));  // theta for the bin
+  add_unit((ux * ux - uy * uy) / q, 2 * ux * uy / q, std::atan2(uy, ux));  // theta for the bin
 }
 
 void OrientationHistogram::add_angle(double theta) {

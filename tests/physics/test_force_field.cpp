@@ -1,7 +1,8 @@
 // Forces over pair lists: the fast (vectorised) kernel against the reference kernel on random dense
-// configurations, crossing detection, momentum and angular-momentum balance, the virial against the
-// contact arms, invariance under shifts, Lees-Edwards images and gamma -> gamma +- 1, and the
-// near-parallel pairs that the fast kernel hands to the contact law.
+// configurations (the same pair law in pair order: the same bits), crossing detection, momentum and
+// angular-momentum balance, the virial against the contact arms, invariance under shifts,
+// Lees-Edwards images and gamma -> gamma +- 1, and the near-parallel pairs that the fast kernel
+// hands to the contact law.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -58,6 +59,29 @@ void expect_agree(const ForceResult& a, const ForceResult& b, double tol, const 
   EXPECT_EQ(a.crossed_j, b.crossed_j) << what;
 }
 
+// The same bits everywhere: for numbers == is bit equality, +0 and -0 aside (a force of -0 is
+// one of +0), and NaN fails.
+void expect_same_bits(const ForceResult& a, const ForceResult& b, const char* what) {
+  ASSERT_EQ(a.fx.size(), b.fx.size());
+  const auto same = [](double x, double y) { return x == y; };
+  for (std::size_t i = 0; i < a.fx.size(); ++i) {
+    ASSERT_TRUE(same(a.fx[i], b.fx[i])) << what << " particle " << i;
+    ASSERT_TRUE(same(a.fy[i], b.fy[i])) << what << " particle " << i;
+    ASSERT_TRUE(same(a.tau[i], b.tau[i])) << what << " particle " << i;
+  }
+  EXPECT_TRUE(same(a.energy, b.energy)) << what;
+  EXPECT_TRUE(same(a.wxx, b.wxx)) << what;
+  EXPECT_TRUE(same(a.wxy, b.wxy)) << what;
+  EXPECT_TRUE(same(a.wyx, b.wyx)) << what;
+  EXPECT_TRUE(same(a.wyy, b.wyy)) << what;
+  EXPECT_EQ(a.contacts, b.contacts) << what;
+  EXPECT_EQ(a.deep_contacts, b.deep_contacts) << what;
+  EXPECT_EQ(a.min_r_over_d, b.min_r_over_d) << what;
+  EXPECT_EQ(a.min_gap, b.min_gap) << what;
+  EXPECT_EQ(a.crossed_i, b.crossed_i) << what;
+  EXPECT_EQ(a.crossed_j, b.crossed_j) << what;
+}
+
 struct Case {
   double alpha;
   std::size_t N;
@@ -73,10 +97,7 @@ Configuration dense(const Case& k) {
 
 class KernelsAgree : public ::testing::TestWithParam<double> {};
 
-// Tolerance 1e-12 relative: the kernels evaluate the same formulas with different rounding
-// (squared vs rooted candidate distances, s (u x F) vs arm x F for the torques, the nearest image
-// with a precomputed gamma L); each pair differs by a few ulp, amplified by at most |d| / r in the
-// direction of n for the deepest contacts, and sums are taken in the same order.
+// Both kernels evaluate the one pair law (pair_law.hpp) and add in pair order: the same bits.
 TEST_P(KernelsAgree, FastMatchesReferenceOnDenseRandomConfigurations) {
   const double alpha = GetParam();
   for (const Case k : {Case{alpha, 64, 101}, Case{alpha, 128, 102}, Case{alpha, 256, 103}}) {
@@ -85,7 +106,7 @@ TEST_P(KernelsAgree, FastMatchesReferenceOnDenseRandomConfigurations) {
     test::all_pairs(c.size(), a, b);
     const ForceResult ref = forces(c, a, b, KernelKind::Reference);
     const ForceResult fast = forces(c, a, b, KernelKind::Fast);
-    expect_agree(ref, fast, 1e-12, "fast vs reference");
+    expect_same_bits(ref, fast, "fast vs reference");
     if (HasFatalFailure()) return;
     EXPECT_FALSE(ref.crossed());
     EXPECT_GT(ref.contacts, static_cast<long long>(k.N));  // dense: about 2+ contacts each
@@ -159,7 +180,7 @@ TEST(ForceField, CrossingDetectedByBothKernelsWithTheSamePair) {
     EXPECT_EQ(fast.crossed_i, fi) << alpha;
     EXPECT_EQ(fast.crossed_j, fj) << alpha;
     // Everything else still agrees (the crossed pairs contribute nothing to either).
-    expect_agree(ref, fast, 1e-12, "with crossings");
+    expect_same_bits(ref, fast, "with crossings");
     // Through the Lees-Edwards boundary: the crossing is found at the image.
     Configuration moved = c;
     moved.y[fj] += moved.box.L;
@@ -364,9 +385,8 @@ TEST(ForceField, NearParallelPairsHandledIdentically) {
   const ForceResult ref = forces(c, a, b, KernelKind::Reference);
   const ForceResult fast = forces(c, a, b, KernelKind::Fast);
   ASSERT_FALSE(ref.crossed());
-  // The special pairs go through the same contact law in both kernels: bit-level agreement of
-  // those contributions; 1e-14 covers the ordinary pairs.
-  expect_agree(ref, fast, 1e-14, "near-parallel pairs");
+  // The special pairs go through the same contact law in both kernels.
+  expect_same_bits(ref, fast, "near-parallel pairs");
   // Pair by pair against the contact law.
   int midpoint = 0, side = 0;
   for (std::size_t k = 0; k < slot; ++k) {

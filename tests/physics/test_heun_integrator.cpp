@@ -2,9 +2,9 @@
 // (a) its neighbour list never misses a touching pair, at either stage, through several strain
 //     wraps at high density (brute force over all pairs at every stage);
 // (b) it does not rebuild needlessly (builds per unit strain against the rebuild bound);
-// (c) fast and reference kernels give close trajectories, each kernel bit-for-bit reproducible;
-// (d) an observer does not change the trajectory (bitwise);
-// (e) crossed spines and non-finite state stop the run with a RunError naming the particles, the
+// (c) fast and reference kernels give the same trajectory to the bit, each bit-for-bit
+// reproducible; (d) an observer does not change the trajectory (bitwise); (e) crossed spines and
+// non-finite state stop the run with a RunError naming the particles, the
 //     step and the strain;
 // (f) the second stage sees the unwrapped predictor x* = x + dt k1 at gamma + gdot dt, and the
 //     step is x + dt (k1 + k2)/2, wrapped only at the end (an independent re-computation).
@@ -259,7 +259,7 @@ DynamicState run_steps(const Configuration& c, KernelKind kind, long long steps,
   return h.state();
 }
 
-TEST(HeunKernels, FastAndReferenceAgreeCloselyAndEachIsBitReproducible) {
+TEST(HeunKernels, FastAndReferenceGiveTheSameBitsAndEachIsBitReproducible) {
   for (const double alpha : {0.01, 1.0, 4.0}) {
     const Configuration c = test::relaxed_configuration(alpha, 0.88, 64, 77);
     const long long steps = 1000;
@@ -269,22 +269,13 @@ TEST(HeunKernels, FastAndReferenceAgreeCloselyAndEachIsBitReproducible) {
     const DynamicState r2 = run_steps(c, KernelKind::Reference, steps);
     EXPECT_TRUE(same_bits(f1, f2));
     EXPECT_TRUE(same_bits(r1, r2));
-    double dmax = 0, umax = 0;
-    for (std::size_t i = 0; i < c.size(); ++i) {
-      double dx = f1.config.x[i] - r1.config.x[i], dy = f1.config.y[i] - r1.config.y[i];
-      f1.config.box.nearest_image(dx, dy);
-      dmax = std::max(dmax, std::hypot(dx, dy));
-      umax = std::max({umax, std::abs(f1.config.ux[i] - r1.config.ux[i]),
-                       std::abs(f1.config.uy[i] - r1.config.uy[i])});
-    }
-    std::cout << "alpha " << alpha << ": fast vs reference after " << steps << " steps: max |dr| "
-              << dmax << ", max |du| " << umax << "\n";
-    // The kernels differ by rounding (1e-16 relative per force); over 1000 overdamped steps the
-    // differences grow at most by the (modest) short-time Lyapunov factor: 1e-9 is ample, and
-    // any difference in the physics (a force, a torque, a missing pair) would give >> 1e-6.
-    EXPECT_LT(dmax, 1e-9);
-    EXPECT_LT(umax, 1e-9);
-    EXPECT_EQ(f1.config.box.gamma, r1.config.box.gamma);
+    // One pair law, sums in pair order: the kernels give the same trajectory to the bit.
+    EXPECT_TRUE(same_bits(f1, r1)) << alpha;
+    // And it moved: the comparison is not of two idle states.
+    double dmax = 0;
+    for (std::size_t i = 0; i < c.size(); ++i)
+      dmax = std::max(dmax, std::abs(f1.config.y[i] - c.y[i]));
+    EXPECT_GT(dmax, 1e-3) << alpha;
   }
 }
 

@@ -1,17 +1,15 @@
 #pragma once
-// The contact law of two spherocylinders: a pure function, no loops over particles, no I/O.
+// The full contact of two spherocylinders: the pair law (pair_law.hpp) with the contact type,
+// the side-to-side stretches and the midpoint rule. A pure function, no loops over particles.
 //
-// i and j touch when the spine distance r < d = R_i + R_j. With P_i, P_j the force points on the
-// spines and n = (P_i - P_j)/r (from j towards i):
-//   energy   U = (1/2) (1 - r/d)^2
-//   force    F_ij = (1/d)(1 - r/d) n on i, -F_ij on j   (= -dU/dr_i)
 //   contact  c = P_i - (R_i/d)(P_i - P_j); arms s_ij = c - r_i, s_ji = c - r_j
-//   torques  tau_i = (s_ij x F_ij)_z, tau_j = (s_ji x F_ji)_z
+//   torques  tau_i = (s_ij x F_ij)_z, tau_j = (s_ji x F_ji)_z (evaluated as in pair_law.hpp)
 // Force points: the closest points of the spines, except for side-to-side contacts of spines
 // parallel to numerical accuracy (|sin(theta_i - theta_j)| < 1e-8), where the force acts at the
 // middle of the overlap on each spine (the closest points are then not unique).
 #include <cstdint>
 
+#include "sphero/forces/pair_law.hpp"
 #include "sphero/geometry/spine_geometry.hpp"
 
 namespace sphero {
@@ -28,8 +26,6 @@ inline const char* to_string(ContactType t) {
   }
   return "?";
 }
-
-inline constexpr double kParallelSin = 1e-8;
 
 struct Contact {
   double r = 0, d = 0;    // spine distance and R_i + R_j
@@ -52,5 +48,8 @@ enum class ContactStatus { Apart, Touching, Crossed };
 // Evaluates the pair; fills `out` when the particles touch. For alpha = 0 (A_i = A_j = 0) the
 // contact type is meaningless (reported as tip-to-tip) and callers treat it as undefined.
 ContactStatus evaluate_contact(const SpinePair& p, double Ri, double Rj, Contact& out);
+// The same from a pair law already evaluated on the pair (its approach and contact): the same
+// result as from its inputs, without evaluating them again.
+ContactStatus evaluate_contact(const PairLaw& law, Contact& out);
 
 }  // namespace sphero

@@ -53,37 +53,6 @@ namespace sphero {
 
 inline constexpr std::array<int, 3> kContactOrders = {2, 4, 6};
 
-// atan2(y, x) to within about 1 ulp of std::atan2 (same signs and quadrants, signed zeros
-// included), several times cheaper than libm's correctly rounded one; the measurement takes
-// thousands per sample. t = min/max(|x|, |y|) in [0, 1] is split as atan t = atan c + atan r with
-// c = k/8 nearest t and r = (t - c)/(1 + t c), |r| <= 1/16 (t - c is exact), whose Taylor series
-// to r^13 is exact to 2^-56 relative.
-inline double atan2_fast(double y, double x) {
-  static constexpr double kAtanEighths[9] = {0.0,
-                                             0.12435499454676144,
-                                             0.24497866312686414,
-                                             0.35877067027057225,
-                                             0.4636476090008061,
-                                             0.5585993153435624,
-                                             0.6435011087932844,
-                                             0.7188299996216245,
-                                             0.7853981633974483};
-  constexpr double kPiHalf = 1.5707963267948966, kPiFull = 3.141592653589793;
-  const double ax = std::abs(x), ay = std::abs(y);
-  const bool swap = ay > ax;
-  const double num = swap ? ax : ay, den = swap ? ay : ax;
-  const double t = den > 0 ? num / den : 0.0;
-  const int k = int(t * 8 + 0.5);
-  const double c = 0.125 * k, r = (t - c) / (1 + t * c), r2 = r * r;
-  const double p =
-      r2 * (-1.0 / 3 +
-            r2 * (1.0 / 5 + r2 * (-1.0 / 7 + r2 * (1.0 / 9 + r2 * (-1.0 / 11 + r2 * (1.0 / 13))))));
-  double a = kAtanEighths[k] + (r + r * p);
-  if (swap) a = kPiHalf - a;
-  if (std::copysign(1.0, x) < 0) a = kPiFull - a;  // signbit, in a form that vectorises
-  return std::copysign(a, y);
-}
-
 // Arc coordinate lambda (units of R) of the surface point at polar angle vartheta in [0, pi]:
 // cap: vartheta + asin(alpha sin vartheta); flat: pi/2 + alpha - cot vartheta; left cap by mirror.
 double arc_from_angle(double vartheta, double alpha);
@@ -172,9 +141,8 @@ class LocationSample {
   // A side-to-side contact: weight w spread uniformly per unit length over [lambda_lo, lambda_hi]
   // on the flat side (clamped to it); its exp(i m vartheta) is the exact mean over the stretch.
   void add_stretch(double lambda_lo, double lambda_hi, double w, double f);
-  // n side-to-side contacts at once, [lambda_lo[k], lambda_hi[k]] with force f[k], weight w each:
-  // the same bits as add_stretch one by one, with the stretch means computed together (they
-  // vectorise).
+  // n side-to-side contacts, [lambda_lo[k], lambda_hi[k]] with force f[k], weight w each, in
+  // order (add_stretch one by one).
   void add_stretches(std::size_t n, const double* lambda_lo, const double* lambda_hi,
                      const double* f, double w);
 
@@ -189,9 +157,7 @@ class LocationSample {
   std::size_t nb_;
   std::vector<double> row_;
   double flat_weight_ = 0;
-  std::vector<double> shares_;             // scratch of add_stretch
-  std::vector<double> lo_, hi_, re_, im_;  // scratch of add_stretches
-  std::vector<std::uint8_t> open_;
+  std::vector<double> shares_;  // scratch of add_stretch
 };
 
 // Accumulates contact locations over samples: per sample, add_sample (one LocationSample, or the

@@ -1,0 +1,198 @@
+#pragma once
+// The pair law of two spherocylinders, written once for one lane (in the manner of HOOMD-blue's
+// pair evaluators): a struct built from the pair's inputs, evaluated without branches, so that
+// the same code is the scalar law (the reference kernel, evaluate_contact) and, called in a loop
+// over lane arrays (pair_lanes.hpp), the vectorised blocks of the fast kernel and of the contact
+// analysis; every path gets the same bits for the same pair.
+//
+// i and j touch when the spine distance r < d = R_i + R_j. With P_i = r_i + s u_i and
+// P_j = r_j + t u_j the closest points of the spines and n = (P_i - P_j)/r (from j towards i):
+//   energy   U = (1/2) (1 - r/d)^2
+//   force    F_ij = (1/d)(1 - r/d) n on i, -F_ij on j   (= -dU/dr_i)
+//   torques  tau_i = s (u_i x F_ij)_z, tau_j = -t (u_j x F_ij)_z
+// (the contact point c = P_i - (R_i/d)(P_i - P_j) lies on the line of F, so these equal
+// (c - r_i) x F_ij and (c - r_j) x F_ji). Force points: the closest points of the spines, except
+// for side-to-side contacts of spines parallel to numerical accuracy (|sin| < kParallelSin),
+// where the force acts at the middle of the overlap on each spine (the closest points are then
+// not unique): classify() finds those, apply_midpoint() moves the force points (the force kernels
+// send the lanes flagged near_parallel to evaluate_contact, which does both).
+#include <cmath>
+
+#include "sphero/geometry/box.hpp"
+#include "sphero/geometry/spine_geometry.hpp"
+
+namespace sphero {
+
+// |sin(theta_i - theta_j)| below which touching rods may take the midpoint rule.
+inline constexpr double kParallelSin = 1e-8;
+
+namespace pair_law {
+// Round to nearest (even) without a library call, valid for |v| < 2^51: it vectorises.
+inline double round_even(double v) {
+  constexpr double kMagic = 6755399441055744.0;  // 1.5 * 2^52
+  return (v + kMagic) - kMagic;
+}
+// std::clamp without the reference (a select the vectoriser takes).
+inline double clamp(double v, double lo, double hi) {
+  const double a = v < lo ? lo : v;
+  return hi < a ? hi : a;
+}
+}  // namespace pair_law
+
+// The Lees-Edwards nearest image with the box's constants taken once: Box::nearest_image with
+// the divisions by L as products with 1/L and gamma L rounded once (the same image; dx differs
+// from Box's in the last bit only for a pair more than one box apart in y).
+struct ImageFrame {
+  double L = 1, invL = 1, gL = 0;
+  ImageFrame() = default;
+  explicit ImageFrame(const Box& b) : L(b.L), invL(1.0 / b.L), gL(b.gamma * b.L) {}
+  // (dx, dy) = r_i - r_j becomes its nearest image.
+  void nearest_image(double& dx, double& dy) const {
+    const double k = pair_law::round_even(dy * invL);
+    dy -= k * L;
+    dx -= k * gL;
+    dx -= L * pair_law::round_even(dx * invL);
+  }
+};
+
+struct PairLaw {
+  // Inputs: p.dx, p.dy = r_i - r_j (nearest image), directions, half-lengths; cap radii.
+  SpinePair p;
+  double Ri = 0, Rj = 0;
+
+  // Closest approach: squared distances of the four candidates (the end s = +A_i / -A_i of i
+  // against spine j, the end t = +A_j / -A_j of j against spine i) and their foot points.
+  double q_ip = 0, q_in = 0, q_jp = 0, q_jn = 0;
+  double t_ip = 0, t_in = 0, s_jp = 0, s_jn = 0;
+  double sin_ij = 0, cos_ij = 0;
+  double s = 0, t = 0, wx = 0, wy = 0, r = 0, d = 0;  // force points, P_i - P_j, |P_i - P_j|
+  bool crossed = false;        // the spines cross (X), touch (T, end to end) or overlap collinear
+  bool touching = false;       // not crossed and r < d
+  bool near_parallel = false;  // touching rods with |sin| < kParallelSin: evaluate_contact decides
+  // Contact: force on i, torques, energy (zero when not touching).
+  double nx = 0, ny = 0, fx = 0, fy = 0, torque_i = 0, torque_j = 0, energy = 0;
+  // classify(): the stretches [lo, hi] of spine i covered by the projection of spine j (and the
+  // reverse), each end with the distance of the spine end it comes from to the other spine
+  // (Stretch of spine_geometry.hpp); the contact type; whether the midpoint rule applies.
+  double lo_i = 0, hi_i = 0, end_lo_i = 0, end_hi_i = 0;
+  double lo_j = 0, hi_j = 0, end_lo_j = 0, end_hi_j = 0;
+  bool side_to_side = false, tip_to_tip = false, midpoint = false;
+
+  PairLaw() = default;
+  PairLaw(const SpinePair& pair, double R_i, double R_j) : p(pair), Ri(R_i), Rj(R_j) {}
+
+  void evaluate() {
+    approach();
+    contact();
+  }
+
+  // Closest points, the crossing test and the contact test. The spines properly cross exactly
+  // when |u_j x d| < A_i |u_i x u_j| and |u_i x d| < A_j |u_i x u_j| (that test comes first: the
+  // four-candidate distance is spuriously positive for an X); touching and collinear overlaps
+  // leave r = 0 up to rounding, caught by r <= crossing_distance(p). Ties go to the earlier
+  // candidate.
+  void approach() {
+    using pair_law::clamp;
+    const double dx = p.dx, dy = p.dy, uix = p.uix, uiy = p.uiy, ujx = p.ujx, ujy = p.ujy;
+    const double Ai = p.Ai, Aj = p.Aj;
+    sin_ij = uix * ujy - uiy * ujx;
+    cos_ij = uix * ujx + uiy * ujy;
+    const double asin = std::abs(sin_ij);
+    const double cj = ujx * dy - ujy * dx;  // u_j x d
+    const double ci = uix * dy - uiy * dx;  // u_i x d
+    const bool x_cross = (std::abs(cj) < Ai * asin) & (std::abs(ci) < Aj * asin);
+    const double dj = dx * ujx + dy * ujy;  // d . u_j
+    const double di = dx * uix + dy * uiy;  // d . u_i
+    t_ip = clamp(dj + Ai * cos_ij, -Aj, Aj);
+    const double w1x = dx + Ai * uix - t_ip * ujx, w1y = dy + Ai * uiy - t_ip * ujy;
+    q_ip = w1x * w1x + w1y * w1y;
+    t_in = clamp(dj - Ai * cos_ij, -Aj, Aj);
+    const double w2x = dx - Ai * uix - t_in * ujx, w2y = dy - Ai * uiy - t_in * ujy;
+    q_in = w2x * w2x + w2y * w2y;
+    s_jp = clamp(-di + Aj * cos_ij, -Ai, Ai);
+    const double w3x = dx + s_jp * uix - Aj * ujx, w3y = dy + s_jp * uiy - Aj * ujy;
+    q_jp = w3x * w3x + w3y * w3y;
+    s_jn = clamp(-di - Aj * cos_ij, -Ai, Ai);
+    const double w4x = dx + s_jn * uix + Aj * ujx, w4y = dy + s_jn * uiy + Aj * ujy;
+    q_jn = w4x * w4x + w4y * w4y;
+    double q = q_ip;
+    s = Ai, t = t_ip, wx = w1x, wy = w1y;
+    const bool b2 = q_in < q;
+    q = b2 ? q_in : q, s = b2 ? -Ai : s, t = b2 ? t_in : t, wx = b2 ? w2x : wx, wy = b2 ? w2y : wy;
+    const bool b3 = q_jp < q;
+    q = b3 ? q_jp : q, s = b3 ? s_jp : s, t = b3 ? Aj : t, wx = b3 ? w3x : wx, wy = b3 ? w3y : wy;
+    const bool b4 = q_jn < q;
+    q = b4 ? q_jn : q, s = b4 ? s_jn : s, t = b4 ? -Aj : t, wx = b4 ? w4x : wx, wy = b4 ? w4y : wy;
+    r = std::sqrt(q);
+    crossed = x_cross | (r <= crossing_distance(p));
+    d = Ri + Rj;
+    touching = !crossed & (r < d);
+    near_parallel = touching & (asin < kParallelSin) & (Ai > 0.0) & (Aj > 0.0);
+  }
+
+  // Force, torques and energy at the force points (s, t, w, r) when touching; zeros otherwise.
+  // Lanes that do not touch divide by 1 instead of r, so that they stay finite.
+  void contact() {
+    const double rs = touching ? r : 1.0;
+    const double inv_r = 1.0 / rs, inv_d = 1.0 / d;
+    nx = wx * inv_r;
+    ny = wy * inv_r;
+    const double overlap = 1.0 - r * inv_d;
+    const double fm = touching ? overlap * inv_d : 0.0;
+    fx = fm * nx;
+    fy = fm * ny;
+    torque_i = s * (p.uix * fy - p.uiy * fx);
+    torque_j = -t * (p.ujx * fy - p.ujy * fx);
+    energy = touching ? 0.5 * overlap * overlap : 0.0;
+  }
+
+  // Side-to-side: the flat sides overlap along a stretch, both of its ends within d of the other
+  // spine. SPEC section 1 states the rule from spine i (the projection of j onto i); taken
+  // literally it depends on which particle is labelled i (the projection of j onto i can be empty
+  // while that of i onto j is not: 6-20% of dense contacts at alpha 0.25-4). We apply it from both
+  // spines and call the contact side-to-side when either view says so, so types do not depend on
+  // labels. Every end distance of either stretch is one of the four candidates'. Branch-free, for
+  // the contact analysis' blocks; meaningful for touching pairs.
+  void classify() {
+    const double e_ip = std::sqrt(q_ip), e_in = std::sqrt(q_in);
+    const double e_jp = std::sqrt(q_jp), e_jn = std::sqrt(q_jn);
+    const bool aligned = cos_ij >= 0;  // the end of the other spine that projects lowest is -A'
+    const double acos = std::abs(cos_ij);
+    // On i: the projection of j, centre -d.u_i, half A_j |cos|.
+    const double ci = -(p.dx * p.uix + p.dy * p.uiy), hi_raw_i = ci + p.Aj * acos;
+    const double lo_raw_i = ci - p.Aj * acos;
+    const bool clip_lo_i = lo_raw_i <= -p.Ai, clip_hi_i = hi_raw_i >= p.Ai;
+    lo_i = clip_lo_i ? -p.Ai : lo_raw_i;
+    end_lo_i = clip_lo_i ? e_in : (aligned ? e_jn : e_jp);
+    hi_i = clip_hi_i ? p.Ai : hi_raw_i;
+    end_hi_i = clip_hi_i ? e_ip : (aligned ? e_jp : e_jn);
+    // On j: the same of the swapped pair (its centre written as there: signed zeros).
+    const double cj = -((-p.dx) * p.ujx + (-p.dy) * p.ujy), hi_raw_j = cj + p.Ai * acos;
+    const double lo_raw_j = cj - p.Ai * acos;
+    const bool clip_lo_j = lo_raw_j <= -p.Aj, clip_hi_j = hi_raw_j >= p.Aj;
+    lo_j = clip_lo_j ? -p.Aj : lo_raw_j;
+    end_lo_j = clip_lo_j ? e_jn : (aligned ? e_in : e_ip);
+    hi_j = clip_hi_j ? p.Aj : hi_raw_j;
+    end_hi_j = clip_hi_j ? e_jp : (aligned ? e_ip : e_in);
+    const bool open_i = lo_i < hi_i, open_j = lo_j < hi_j;
+    side_to_side =
+        (open_i & (end_lo_i < d) & (end_hi_i < d)) | (open_j & (end_lo_j < d) & (end_hi_j < d));
+    tip_to_tip = !side_to_side & (std::abs(s) >= p.Ai) & (std::abs(t) >= p.Aj);
+    midpoint = side_to_side & near_parallel & open_i & open_j;
+  }
+
+  // The midpoint rule: the force points at the middle of both stretches (after classify(), where
+  // midpoint is set). The contact stays touching unless the spines now touch to rounding.
+  void apply_midpoint() {
+    s = 0.5 * (lo_i + hi_i);
+    t = 0.5 * (lo_j + hi_j);
+    wx = p.dx + s * p.uix - t * p.ujx;
+    wy = p.dy + s * p.uiy - t * p.ujy;
+    r = std::sqrt(wx * wx + wy * wy);
+    crossed = r <= crossing_distance(p);
+    touching = !crossed;
+    contact();
+  }
+};
+
+}  // namespace sphero
