@@ -87,7 +87,7 @@ std::vector<Placed> random_pairs(test::Rng& rng, std::size_t n, double L, double
 TEST(PairLaw, ScalarAndBlockPathsGiveTheSameBitsForEveryGeometry) {
   test::Rng rng(2031);
   const double L = 30;
-  long long touching = 0, crossed = 0, special = 0, lanes = 0, tolerance_crossed = 0;
+  long long touching = 0, crossed = 0, special = 0, lanes = 0, tolerance_crossed = 0, full = 0;
   for (int rep = 0; rep < 4; ++rep) {
     const double gamma = rng.gamma();
     const ImageFrame frame(Box{L, gamma});
@@ -120,6 +120,24 @@ TEST(PairLaw, ScalarAndBlockPathsGiveTheSameBitsForEveryGeometry) {
         EXPECT_TRUE(same_bits(out.ti[k], law.torque_i)) << b + k;
         EXPECT_TRUE(same_bits(out.tj[k], law.torque_j)) << b + k;
         EXPECT_TRUE(same_bits(out.en[k], law.energy)) << b + k;
+        // The full contact law (types, stretches, arms) has the same force where it does not
+        // move the force points (the midpoint rule).
+        Contact ct;
+        const ContactStatus st = evaluate_contact(law.p, q.Ri, q.Rj, ct);
+        // (The midpoint rule can find a near-parallel touching pair crossed at the midpoints.)
+        const ContactStatus want = law.crossed    ? ContactStatus::Crossed
+                                   : law.touching ? ContactStatus::Touching
+                                                  : ContactStatus::Apart;
+        if (!law.near_parallel) {
+          ASSERT_EQ(st, want) << b + k;
+        }
+        if (st == ContactStatus::Touching && !ct.parallel_midpoint) {
+          EXPECT_TRUE(same_bits(ct.fx, out.fx[k]) && same_bits(ct.fy, out.fy[k])) << b + k;
+          EXPECT_TRUE(same_bits(ct.torque_i, out.ti[k]) && same_bits(ct.torque_j, out.tj[k]))
+              << b + k;
+          EXPECT_TRUE(same_bits(ct.r, out.r[k]) && same_bits(ct.energy, out.en[k])) << b + k;
+          ++full;
+        }
         // The image is the nearest one (the independent brute-force search).
         double nx = q.xi - q.xj, ny = q.yi - q.yj;
         test::naive_nearest_image(L, gamma, nx, ny);
@@ -140,6 +158,7 @@ TEST(PairLaw, ScalarAndBlockPathsGiveTheSameBitsForEveryGeometry) {
   EXPECT_GT(crossed, 300);
   EXPECT_GT(special, 100);
   EXPECT_GT(tolerance_crossed, 100);
+  EXPECT_GT(full, 2500);
 }
 
 // Each pair (2k, 2k+1) of the random geometries alone in a big box (no other pair touches), so
