@@ -167,7 +167,7 @@ int force_dump(const TaskParams& params, const ProgramOptions& o) {
     c = read_configuration(o.input_config);
   } else {
     TaskRun start(params);
-    c = start.integrator().configuration();
+    c = start.integrator().user_configuration();  // the dump names particles by label
   }
   ForceSnapshot snap;
   try {

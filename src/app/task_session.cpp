@@ -284,7 +284,7 @@ class Life {
     out.series = run_->sampler().series();
     out.summary = summarize(out.series, p_.gdot);
     run_->sampler().results(out.measurements);
-    out.final_config = run_->integrator().configuration();
+    out.final_config = run_->integrator().user_configuration();  // the user's labels
     write_task_result(f_.result, p_, build_, out.info, out.series, out.summary, out.measurements);
     if (stopped_at_the_end("after the result, before the final configuration")) return;
     write_configuration(f_.final_config, out.final_config);

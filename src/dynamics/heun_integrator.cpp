@@ -1,6 +1,7 @@
 #include "sphero/dynamics/heun_integrator.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -8,24 +9,33 @@
 #include <sstream>
 
 #include "sphero/core/error.hpp"
+#include "sphero/geometry/particle_order.hpp"
 
 namespace sphero {
+
+namespace {
+
+// The small-angle rotation of rotate_unit (|a| < 0.05; the caller redoes larger angles).
+inline void rotate_small(double ux, double uy, double a, double& ox, double& oy) {
+  const double a2 = a * a;
+  constexpr double k6 = 1.0 / 6, k20 = 1.0 / 20, k42 = 1.0 / 42, k72 = 1.0 / 72;
+  constexpr double k2 = 0.5, k12 = 1.0 / 12, k30 = 1.0 / 30, k56 = 1.0 / 56, k90 = 1.0 / 90;
+  const double s = a * (1 - a2 * k6 * (1 - a2 * k20 * (1 - a2 * k42 * (1 - a2 * k72))));
+  const double c = 1 - a2 * k2 * (1 - a2 * k12 * (1 - a2 * k30 * (1 - a2 * k56 * (1 - a2 * k90))));
+  const double x = c * ux - s * uy, y = s * ux + c * uy;
+  const double fix = 0.5 * (3.0 - (x * x + y * y));
+  ox = x * fix;
+  oy = y * fix;
+}
+
+}  // namespace
 
 void rotate_all(const double* ux, const double* uy, const double* a, double* ox, double* oy,
                 std::size_t n) {
   int big = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const double ai = a[i], a2 = ai * ai;
-    constexpr double k6 = 1.0 / 6, k20 = 1.0 / 20, k42 = 1.0 / 42, k72 = 1.0 / 72;
-    constexpr double k2 = 0.5, k12 = 1.0 / 12, k30 = 1.0 / 30, k56 = 1.0 / 56, k90 = 1.0 / 90;
-    const double s = ai * (1 - a2 * k6 * (1 - a2 * k20 * (1 - a2 * k42 * (1 - a2 * k72))));
-    const double c =
-        1 - a2 * k2 * (1 - a2 * k12 * (1 - a2 * k30 * (1 - a2 * k56 * (1 - a2 * k90))));
-    const double x = c * ux[i] - s * uy[i], y = s * ux[i] + c * uy[i];
-    const double fix = 0.5 * (3.0 - (x * x + y * y));
-    ox[i] = x * fix;
-    oy[i] = y * fix;
-    big |= !(std::abs(ai) < 0.05);  // also catches NaN
+    rotate_small(ux[i], uy[i], a[i], ox[i], oy[i]);
+    big |= !(std::abs(a[i]) < 0.05);  // also catches NaN
   }
   if (!big) return;
   for (std::size_t i = 0; i < n; ++i) {
@@ -39,6 +49,8 @@ HeunIntegrator::HeunIntegrator(const IntegratorParams& p, const Configuration& i
                                double strain, long long step)
     : p_(p), cfg_(initial), nl_(p.skin), strain_(strain), step_(step) {
   init_workspace();
+  order_ = identity_order(cfg_.size());
+  if (p_.reorder != IntegratorParams::Reorder::Off) reorder(cfg_);
   nl_.build(cfg_, strain_);
 }
 
@@ -47,6 +59,10 @@ HeunIntegrator::HeunIntegrator(const IntegratorParams& p, const DynamicState& s)
   init_workspace();
   dnx_ = s.dnx;
   dny_ = s.dny;
+  order_ = s.order.empty() ? identity_order(cfg_.size()) : s.order;
+  if (!is_permutation(order_, cfg_.size()))
+    throw Error("integrator: the saved particle order is not a permutation of the " +
+                std::to_string(cfg_.size()) + " particles");
   nl_.restore(cfg_, s.list_ref);
 }
 
@@ -56,97 +72,186 @@ void HeunIntegrator::init_workspace() {
   pred_ = cfg_;
   dnx_.assign(n, 0.0), dny_.assign(n, 0.0), pdnx_.assign(n, 0.0), pdny_.assign(n, 0.0);
   f1_.resize(n), f2_.resize(n), k1_.resize(n), k2_.resize(n);
-  angle_.assign(n, 0.0), new_ux_.assign(n, 0.0), new_uy_.assign(n, 0.0);
+  angle_.assign(n, 0.0), new_ux_.assign(n, 0.0), new_uy_.assign(n, 0.0), motion_.assign(n, 0.0);
+}
+
+// Sorts every per-particle array along the cell grid of `by` (the configuration the list is built
+// from next, in the new order): at the start of a step, or at the predictor, where the first
+// stage's forces and rates are carried along (the observer has seen them already).
+void HeunIntegrator::reorder(const Configuration& by) {
+  const std::vector<std::int32_t> perm = cell_order(by, p_.skin);
+  if (perm.empty()) return;
+  bool moved = false;
+  for (std::size_t k = 0; k < perm.size() && !moved; ++k) moved = perm[k] != std::int32_t(k);
+  if (!moved) return;
+  gather(cfg_, perm);
+  gather(pred_, perm);
+  gather(order_, perm);
+  std::vector<double> s;
+  for (std::vector<double>* v :
+       {&dnx_, &dny_, &pdnx_, &pdny_, &f1_.fx, &f1_.fy, &f1_.tau, &k1_.vx, &k1_.vy, &k1_.w})
+    gather(*v, perm, s);
+  mob_ = Mobility::of(cfg_);  // a function of each particle's shape: the same bits as gathered
+  have_motion_ = false;
+  ++reorders_;
 }
 
 DynamicState HeunIntegrator::state() const {
-  return {cfg_, strain_, step_, dnx_, dny_, nl_.reference()};
+  return {cfg_, strain_, step_, dnx_, dny_, nl_.reference(), order_};
 }
 
-bool HeunIntegrator::ensure_list(const Configuration& c, const std::vector<double>& dnx,
-                                 const std::vector<double>& dny, double strain, int stage) {
+Configuration HeunIntegrator::user_configuration() const {
+  return in_user_labels(cfg_, order_);
+}
+
+void HeunIntegrator::check_finite_for_build(const Configuration& c, const std::vector<double>& dnx,
+                                            const std::vector<double>& dny, int stage) const {
   // Guards the build against non-finite input. The bound does not see every NaN (it does not read
-  // positions, and its running maximum drops NaN): step() checks every stage as well.
-  if (!nl_.needs_rebuild(c, dnx, dny, strain)) return false;
+  // positions): step() checks every stage as well.
   for (std::size_t i = 0; i < c.size(); ++i) {
     if (!std::isfinite(c.x[i]) || !std::isfinite(c.y[i]) || !std::isfinite(c.ux[i]) ||
         !std::isfinite(c.uy[i]) || !std::isfinite(dnx[i]) || !std::isfinite(dny[i])) {
       std::ostringstream m;
       m.precision(17);
-      m << "integrator: non-finite state of particle " << i << " (x=" << c.x[i] << ", y=" << c.y[i]
-        << ", ux=" << c.ux[i] << ", uy=" << c.uy[i] << ") at step " << step_ << " (stage " << stage
-        << "), strain " << strain_;
+      m << "integrator: non-finite state of particle " << order_[i] << " (x=" << c.x[i]
+        << ", y=" << c.y[i] << ", ux=" << c.ux[i] << ", uy=" << c.uy[i] << ") at step " << step_
+        << " (stage " << stage << "), strain " << strain_;
       throw RunError(m.str(), step_, strain_);
     }
   }
-  nl_.build(c, strain);
-  return true;
 }
 
 namespace {
 
-// Non-finite detection inside the stage loops, on values already in registers: the sum of a
-// particle's new values is inf or NaN when any of them is (they are far below overflow), and a
-// double is inf or NaN exactly when its 11 exponent bits are all ones, so that (exponent + 1)
-// carries into bit 11. A few operations per particle, and the loops still vectorise.
-// v is infinite or NaN (a compare, so that the loops below vectorise).
+// v is infinite or NaN (a compare, so that the loops below vectorise). The loops test the sum of
+// a particle's new values: it is inf or NaN when any of them is (they are far below overflow).
 inline int nonfinite(double v) {
   return !(std::abs(v) <= std::numeric_limits<double>::max());
 }
 
-// The predictor of particles [0, n): positions, rotation angles, non-affine displacements.
-// Returns whether any result is non-finite (a NaN or infinity of the state or of the stage-1
-// rates carries into them). The arrays do not overlap (restrict: the loop vectorises).
-bool predictor(std::size_t n, double dt, const double* __restrict x, const double* __restrict y,
-               const double* __restrict vx, const double* __restrict vy, const double* __restrict w,
-               const double* __restrict dnx, const double* __restrict dny,
-               const double* __restrict fx, const double* __restrict fy,
-               const double* __restrict inv_area, double* __restrict px, double* __restrict py,
-               double* __restrict angle, double* __restrict pdnx, double* __restrict pdny) {
-  int bad = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    px[i] = x[i] + dt * vx[i];
-    py[i] = y[i] + dt * vy[i];
-    angle[i] = dt * w[i];
-    pdnx[i] = dnx[i] + dt * fx[i] * inv_area[i];
-    pdny[i] = dny[i] + dt * fy[i] * inv_area[i];
-    bad |= nonfinite(px[i] + py[i] + angle[i] + pdnx[i] + pdny[i]);
-  }
-  return bad != 0;
+// A particle's motion since the list build (the list bound's m_i): non-affine displacement plus
+// the sweep of its spine tips.
+inline double motion(double dnx, double dny, double A, double ux, double uy, double rx, double ry) {
+  const double ex = ux - rx, ey = uy - ry;
+  return std::sqrt(dnx * dnx + dny * dny) + A * std::sqrt(ex * ex + ey * ey);
 }
 
-// The corrector (h = dt/2) in place, the rotation angles into `angle`; whether any result is
-// non-finite.
-bool corrector(std::size_t n, double h, const Rates& k1, const Rates& k2,
-               const double* __restrict f1x, const double* __restrict f1y,
-               const double* __restrict f2x, const double* __restrict f2y,
-               const double* __restrict inv_area, double* __restrict x, double* __restrict y,
-               double* __restrict theta, double* __restrict angle, double* __restrict dnx,
-               double* __restrict dny) {
-  const double* __restrict v1x = k1.vx.data();
-  const double* __restrict v1y = k1.vy.data();
-  const double* __restrict w1 = k1.w.data();
-  const double* __restrict v2x = k2.vx.data();
-  const double* __restrict v2y = k2.vy.data();
-  const double* __restrict w2 = k2.w.data();
-  int bad = 0;
+// Flags of the fused loops: a non-finite result, a rotation angle beyond the polynomial's range.
+constexpr int kBad = 1, kBigAngle = 2;
+
+// Stage 1 after the first force evaluation, one pass: the rates k1 (dr/dt = gdot y xhat + F/Area,
+// dtheta/dt = host spin + tau/(I Area)), the predictor x* = x + dt k1 (unwrapped), the rotated
+// spines, the non-affine displacements and each particle's motion for the second list check.
+// The arrays do not overlap (restrict: the loop vectorises).
+int stage1(std::size_t n, double dt, double gdot, const double* __restrict x,
+           const double* __restrict y, const double* __restrict ux, const double* __restrict uy,
+           const double* __restrict A, const double* __restrict dnx, const double* __restrict dny,
+           const double* __restrict fx, const double* __restrict fy, const double* __restrict tau,
+           const double* __restrict inv_area, const double* __restrict inv_ia,
+           const double* __restrict aniso, const double* __restrict rx, const double* __restrict ry,
+           double* __restrict vx, double* __restrict vy, double* __restrict w,
+           double* __restrict px, double* __restrict py, double* __restrict pux,
+           double* __restrict puy, double* __restrict angle, double* __restrict pdnx,
+           double* __restrict pdny, double* __restrict mot) {
+  int bad = 0, big = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    x[i] += h * (v1x[i] + v2x[i]);
-    y[i] += h * (v1y[i] + v2y[i]);
-    const double dth = h * (w1[i] + w2[i]);
+    const double v1x = gdot * y[i] + fx[i] * inv_area[i];
+    const double v1y = fy[i] * inv_area[i];
+    const double w1 = host_spin(gdot, aniso[i], ux[i], uy[i]) + tau[i] * inv_ia[i];
+    vx[i] = v1x, vy[i] = v1y, w[i] = w1;
+    const double a = dt * w1;
+    px[i] = x[i] + dt * v1x;
+    py[i] = y[i] + dt * v1y;
+    angle[i] = a;
+    const double ddx = dnx[i] + dt * fx[i] * inv_area[i];
+    const double ddy = dny[i] + dt * fy[i] * inv_area[i];
+    pdnx[i] = ddx, pdny[i] = ddy;
+    double ox, oy;
+    rotate_small(ux[i], uy[i], a, ox, oy);
+    pux[i] = ox, puy[i] = oy;
+    mot[i] = motion(ddx, ddy, A[i], ox, oy, rx[i], ry[i]);
+    bad |= nonfinite(px[i] + py[i] + a + ddx + ddy);
+    big |= !(std::abs(a) < 0.05);  // also catches NaN
+  }
+  return (bad ? kBad : 0) | (big ? kBigAngle : 0);
+}
+
+// Stage 2 after the second force evaluation, one pass: the rates k2 at the predictor, the
+// corrector x += h (k1 + k2) (h = dt/2) with theta and the non-affine displacements, the rotated
+// spines (into nux, nuy), the wrap into the box of the step's end and each particle's motion for
+// the next step's first list check.
+int stage2(std::size_t n, double h, double gdot, const Box box, const double* __restrict py,
+           const double* __restrict pux, const double* __restrict puy, const double* __restrict A,
+           const double* __restrict v1x, const double* __restrict v1y, const double* __restrict w1,
+           const double* __restrict f1x, const double* __restrict f1y, const double* __restrict f2x,
+           const double* __restrict f2y, const double* __restrict tau2,
+           const double* __restrict inv_area, const double* __restrict inv_ia,
+           const double* __restrict aniso, const double* __restrict rx, const double* __restrict ry,
+           const double* __restrict ux, const double* __restrict uy, double* __restrict x,
+           double* __restrict y, double* __restrict theta, double* __restrict angle,
+           double* __restrict dnx, double* __restrict dny, double* __restrict nux,
+           double* __restrict nuy, double* __restrict mot) {
+  int bad = 0, big = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v2x = gdot * py[i] + f2x[i] * inv_area[i];
+    const double v2y = f2y[i] * inv_area[i];
+    const double w2 = host_spin(gdot, aniso[i], pux[i], puy[i]) + tau2[i] * inv_ia[i];
+    double xi = x[i] + h * (v1x[i] + v2x);
+    double yi = y[i] + h * (v1y[i] + v2y);
+    const double dth = h * (w1[i] + w2);
     theta[i] += dth;
     angle[i] = dth;
-    dnx[i] += h * (f1x[i] + f2x[i]) * inv_area[i];
-    dny[i] += h * (f1y[i] + f2y[i]) * inv_area[i];
-    bad |= nonfinite(x[i] + y[i] + dth + dnx[i] + dny[i]);
+    const double ddx = dnx[i] + h * (f1x[i] + f2x[i]) * inv_area[i];
+    const double ddy = dny[i] + h * (f1y[i] + f2y[i]) * inv_area[i];
+    dnx[i] = ddx, dny[i] = ddy;
+    bad |= nonfinite(xi + yi + dth + ddx + ddy);
+    big |= !(std::abs(dth) < 0.05);
+    box.wrap_select(xi, yi);
+    x[i] = xi, y[i] = yi;
+    double ox, oy;
+    rotate_small(ux[i], uy[i], dth, ox, oy);
+    nux[i] = ox, nuy[i] = oy;
+    mot[i] = motion(ddx, ddy, A[i], ox, oy, rx[i], ry[i]);
   }
-  return bad != 0;
+  return (bad ? kBad : 0) | (big ? kBigAngle : 0);
 }
 
+// Redoes the rotations (and their motions) whose angle is beyond the polynomial's range.
+void fix_big_angles(std::size_t n, const double* ux, const double* uy, const double* a,
+                    const double* dnx, const double* dny, const double* A, const double* rx,
+                    const double* ry, double* ox, double* oy, double* mot) {
+  for (std::size_t i = 0; i < n; ++i) {
+    if (std::abs(a[i]) < 0.05) continue;
+    ox[i] = ux[i], oy[i] = uy[i];
+    rotate_unit(ox[i], oy[i], a[i]);
+    mot[i] = motion(dnx[i], dny[i], A[i], ox[i], oy[i], rx[i], ry[i]);
+  }
+}
+
+class Clock {
+ public:
+  explicit Clock(bool on) : on_(on) {
+    if (on_) t_ = std::chrono::steady_clock::now();
+  }
+  // Adds the time since the last lap to *into.
+  void lap(double* into) {
+    if (!on_) return;
+    const auto t = std::chrono::steady_clock::now();
+    *into += std::chrono::duration<double>(t - t_).count();
+    t_ = t;
+  }
+
+ private:
+  bool on_;
+  std::chrono::steady_clock::time_point t_;
+};
+
+}  // namespace
+
 // Names the first particle with a non-finite state (c, dnx, dny) or, failing that, rate (k).
-[[noreturn]] void nonfinite_error(const Configuration& c, const std::vector<double>& dnx,
-                                  const std::vector<double>& dny, const Rates& k, int stage,
-                                  long long step, double strain) {
+void HeunIntegrator::nonfinite_error(const Configuration& c, const std::vector<double>& dnx,
+                                     const std::vector<double>& dny, const Rates& k,
+                                     int stage) const {
   std::ostringstream m;
   m.precision(17);
   m << "integrator: ";
@@ -156,25 +261,24 @@ bool corrector(std::size_t n, double h, const Rates& k1, const Rates& k2,
          fin(dnx[i]) && fin(dny[i]))
     ++i;
   if (i < c.size()) {
-    m << "non-finite state of particle " << i << " (x=" << c.x[i] << ", y=" << c.y[i]
+    m << "non-finite state of particle " << order_[i] << " (x=" << c.x[i] << ", y=" << c.y[i]
       << ", ux=" << c.ux[i] << ", uy=" << c.uy[i] << ")";
   } else {
     i = 0;
     while (i < c.size() && fin(k.vx[i]) && fin(k.vy[i]) && fin(k.w[i])) ++i;
-    m << "non-finite rate of particle " << i;
+    m << "non-finite rate of particle " << (i < c.size() ? order_[i] : std::int32_t(i));
     if (i < c.size()) m << " (vx=" << k.vx[i] << ", vy=" << k.vy[i] << ", w=" << k.w[i] << ")";
   }
-  m << " at step " << step << " (stage " << stage << "), strain " << strain;
-  throw RunError(m.str(), step, strain);
+  m << " at step " << step_ << " (stage " << stage << "), strain " << strain_;
+  throw RunError(m.str(), step_, strain_);
 }
-
-}  // namespace
 
 void HeunIntegrator::check_forces(const ForceResult& f, int stage) const {
   if (!f.crossed()) return;
+  const std::int32_t a = order_[std::size_t(f.crossed_i)], b = order_[std::size_t(f.crossed_j)];
   std::ostringstream m;
   m.precision(17);
-  m << "integrator: spines of particles " << f.crossed_i << " and " << f.crossed_j
+  m << "integrator: spines of particles " << std::min(a, b) << " and " << std::max(a, b)
     << " cross at step " << step_ << " (stage " << stage << "), strain " << strain_
     << "; the contact barrier is finite and the step pushed one rod through the other";
   throw RunError(m.str(), step_, strain_);
@@ -183,55 +287,106 @@ void HeunIntegrator::check_forces(const ForceResult& f, int stage) const {
 void HeunIntegrator::step(StepObserver* obs) {
   const std::size_t n = cfg_.size();
   const double dt = p_.dt, gdot = p_.gdot;
+  Clock clock(times_ != nullptr);
+  double t_lists = 0, t_f1 = 0, t_f2 = 0, t_on = 0;
 
-  if (ensure_list(cfg_, dnx_, dny_, strain_, 1)) {
+  // First list check, on the motions the previous step's corrector loop left.
+  if (!have_motion_) {
+    for (std::size_t i = 0; i < n; ++i)
+      motion_[i] = motion(dnx_[i], dny_[i], cfg_.A[i], cfg_.ux[i], cfg_.uy[i],
+                          nl_.reference().ux[i], nl_.reference().uy[i]);
+    next_motion_ = top_two(motion_.data(), n);
+  }
+  have_motion_ = false;
+  const bool every = p_.reorder == IntegratorParams::Reorder::EveryStep;
+  if (every || nl_.bound_reached(next_motion_.m1, next_motion_.m2, strain_)) {
+    check_finite_for_build(cfg_, dnx_, dny_, 1);
+    if (p_.reorder != IntegratorParams::Reorder::Off) reorder(cfg_);
+    nl_.build(cfg_, strain_);
     std::fill(dnx_.begin(), dnx_.end(), 0.0);
     std::fill(dny_.begin(), dny_.end(), 0.0);
   }
+  clock.lap(&t_lists);
   if (hook_) hook_(cfg_, nl_, 1);
   compute_forces(cfg_, nl_, p_.kernel, obs ? Extras::Yes : Extras::No, f1_);
   check_forces(f1_, 1);
-  compute_rates(cfg_, f1_, mob_, gdot, k1_);
-  if (obs) obs->observe(cfg_, nl_, f1_, k1_, strain_, step_);
+  clock.lap(&t_f1);
 
-  // Predictor.
+  // Predictor. It inherits any non-finite value of the state or of the stage-1 rates: checked
+  // here, before anything is moved. (The list bound does not see every NaN, and the force kernel
+  // spreads one to every neighbour, so it is named here by its source in the state.)
   pred_.box = cfg_.box;
   pred_.box.advance_strain(gdot * dt);
-  // The predictor inherits any non-finite value of the state or of the stage-1 rates: checked
-  // here, before anything is moved. (The rebuild bound does not see every NaN, and the force
-  // kernel spreads one to every neighbour, so it is named here by its source in the state.)
-  if (predictor(n, dt, cfg_.x.data(), cfg_.y.data(), k1_.vx.data(), k1_.vy.data(), k1_.w.data(),
-                dnx_.data(), dny_.data(), f1_.fx.data(), f1_.fy.data(), mob_.inv_area.data(),
-                pred_.x.data(), pred_.y.data(), angle_.data(), pdnx_.data(), pdny_.data()))
-    nonfinite_error(cfg_, dnx_, dny_, k1_, 1, step_, strain_);
-  rotate_all(cfg_.ux.data(), cfg_.uy.data(), angle_.data(), pred_.ux.data(), pred_.uy.data(), n);
+  const NeighborList::Reference& ref = nl_.reference();
+  int flags = stage1(n, dt, gdot, cfg_.x.data(), cfg_.y.data(), cfg_.ux.data(), cfg_.uy.data(),
+                     cfg_.A.data(), dnx_.data(), dny_.data(), f1_.fx.data(), f1_.fy.data(),
+                     f1_.tau.data(), mob_.inv_area.data(), mob_.inv_inertia_area.data(),
+                     mob_.anisotropy.data(), ref.ux.data(), ref.uy.data(), k1_.vx.data(),
+                     k1_.vy.data(), k1_.w.data(), pred_.x.data(), pred_.y.data(), pred_.ux.data(),
+                     pred_.uy.data(), angle_.data(), pdnx_.data(), pdny_.data(), motion_.data());
+  if (flags & kBad) nonfinite_error(cfg_, dnx_, dny_, k1_, 1);
+  if (flags & kBigAngle)
+    fix_big_angles(n, cfg_.ux.data(), cfg_.uy.data(), angle_.data(), pdnx_.data(), pdny_.data(),
+                   cfg_.A.data(), ref.ux.data(), ref.uy.data(), pred_.ux.data(), pred_.uy.data(),
+                   motion_.data());
+  const TopTwo pm = top_two(motion_.data(), n);
+  clock.lap(&t_on);
+  if (obs) {
+    obs->observe(cfg_, nl_, f1_, k1_, strain_, step_);
+    double t_obs = 0;  // not a part of the step
+    clock.lap(&t_obs);
+  }
+
   const double strain_pred = strain_ + gdot * dt;
-  if (ensure_list(pred_, pdnx_, pdny_, strain_pred, 2)) {
+  if (nl_.bound_reached(pm.m1, pm.m2, strain_pred)) {
+    check_finite_for_build(pred_, pdnx_, pdny_, 2);
+    if (p_.reorder != IntegratorParams::Reorder::Off) reorder(pred_);
+    nl_.build(pred_, strain_pred);
     // The list now starts at the predictor: measure the rest of the step from there.
     for (std::size_t i = 0; i < n; ++i) {
       dnx_[i] = -dt * f1_.fx[i] * mob_.inv_area[i];
       dny_[i] = -dt * f1_.fy[i] * mob_.inv_area[i];
     }
   }
+  clock.lap(&t_lists);
   if (hook_) hook_(pred_, nl_, 2);
   compute_forces(pred_, nl_, p_.kernel, Extras::No, f2_);
   check_forces(f2_, 2);
-  compute_rates(pred_, f2_, mob_, gdot, k2_);
+  clock.lap(&t_f2);
 
-  // Corrector.
-  // A finite predictor can only give non-finite stage-2 rates through the force law itself; the
-  // run stops here (the state is then already part-updated), naming the particle.
-  if (corrector(n, 0.5 * dt, k1_, k2_, f1_.fx.data(), f1_.fy.data(), f2_.fx.data(), f2_.fy.data(),
-                mob_.inv_area.data(), cfg_.x.data(), cfg_.y.data(), cfg_.theta.data(),
-                angle_.data(), dnx_.data(), dny_.data()))
-    nonfinite_error(pred_, pdnx_, pdny_, k2_, 2, step_, strain_);
-  rotate_all(cfg_.ux.data(), cfg_.uy.data(), angle_.data(), new_ux_.data(), new_uy_.data(), n);
+  // Corrector. A finite predictor can only give non-finite stage-2 rates through the force law
+  // itself; the run stops here (the state is then already part-updated), naming the particle.
+  const NeighborList::Reference& ref2 = nl_.reference();
+  flags = stage2(n, 0.5 * dt, gdot, pred_.box, pred_.y.data(), pred_.ux.data(), pred_.uy.data(),
+                 cfg_.A.data(), k1_.vx.data(), k1_.vy.data(), k1_.w.data(), f1_.fx.data(),
+                 f1_.fy.data(), f2_.fx.data(), f2_.fy.data(), f2_.tau.data(), mob_.inv_area.data(),
+                 mob_.inv_inertia_area.data(), mob_.anisotropy.data(), ref2.ux.data(),
+                 ref2.uy.data(), cfg_.ux.data(), cfg_.uy.data(), cfg_.x.data(), cfg_.y.data(),
+                 cfg_.theta.data(), angle_.data(), dnx_.data(), dny_.data(), new_ux_.data(),
+                 new_uy_.data(), motion_.data());
+  if (flags & kBad) {
+    compute_rates(pred_, f2_, mob_, gdot, k2_);
+    nonfinite_error(pred_, pdnx_, pdny_, k2_, 2);
+  }
+  if (flags & kBigAngle)
+    fix_big_angles(n, cfg_.ux.data(), cfg_.uy.data(), angle_.data(), dnx_.data(), dny_.data(),
+                   cfg_.A.data(), ref2.ux.data(), ref2.uy.data(), new_ux_.data(), new_uy_.data(),
+                   motion_.data());
+  next_motion_ = top_two(motion_.data(), n);
+  have_motion_ = true;
   cfg_.ux.swap(new_ux_);
   cfg_.uy.swap(new_uy_);
   cfg_.box = pred_.box;
-  for (std::size_t i = 0; i < n; ++i) cfg_.box.wrap(cfg_.x[i], cfg_.y[i]);
   strain_ = strain_pred;
   ++step_;
+  clock.lap(&t_on);
+  if (times_) {
+    times_->lists += t_lists;
+    times_->forces1 += t_f1;
+    times_->forces2 += t_f2;
+    times_->on += t_on;
+    ++times_->steps;
+  }
 }
 
 }  // namespace sphero

@@ -58,17 +58,25 @@ void NeighborList::restore(const Configuration& c, const Reference& ref) {
   build_pairs(at_build);
 }
 
+NeighborList::Grid NeighborList::grid(const Configuration& c, double skin) {
+  Grid g;
+  g.rc = 2.0 * c.max_reach() + skin;
+  g.cells = static_cast<int>(std::floor(c.box.L / g.rc));
+  return g;
+}
+
 void NeighborList::build_pairs(const Configuration& c) {
   const std::size_t n = c.size();
   const double L = c.box.L;
-  rc_ = 2.0 * c.max_reach() + skin_;
+  const Grid g = grid(c, skin_);
+  rc_ = g.rc;
   if (L < min_box_length(c.max_reach(), skin_))
     throw Error("neighbour list: box length " + std::to_string(L) +
                 " is below twice the interaction range (" +
                 std::to_string(min_box_length(c.max_reach(), skin_)) + ")");
   first_.clear();
   second_.clear();
-  const int nc = static_cast<int>(std::floor(L / rc_));
+  const int nc = g.cells;
   if (nc < 3) {
     brute_force_pairs(c, skin_, first_, second_);
     return;
@@ -126,6 +134,34 @@ void NeighborList::build_pairs(const Configuration& c) {
   }
 }
 
+TopTwo top_two(const double* m, std::size_t n) {
+  // Eight lanes, each with its own two largest; merged at the end. Per lane, with m the new value:
+  // m1' = max(m1, m), m2' = max(m2, min(m1, m)) is the branchy update written with min and max.
+  constexpr std::size_t kLanes = 8;
+  double a1[kLanes] = {}, a2[kLanes] = {};
+  const std::size_t body = n - n % kLanes;
+  for (std::size_t i = 0; i < body; i += kLanes)
+    for (std::size_t k = 0; k < kLanes; ++k) {
+      const double v = m[i + k] == m[i + k] ? m[i + k] : INFINITY;
+      const double lo = a1[k] < v ? a1[k] : v;
+      a1[k] = a1[k] < v ? v : a1[k];
+      a2[k] = a2[k] < lo ? lo : a2[k];
+    }
+  TopTwo t;
+  auto add = [&t](double v) {
+    v = v == v ? v : INFINITY;
+    if (v > t.m2) {
+      if (v > t.m1)
+        t.m2 = t.m1, t.m1 = v;
+      else
+        t.m2 = v;
+    }
+  };
+  for (std::size_t k = 0; k < kLanes; ++k) add(a1[k]), add(a2[k]);
+  for (std::size_t i = body; i < n; ++i) add(m[i]);
+  return t;
+}
+
 bool NeighborList::needs_rebuild(const Configuration& c, const std::vector<double>& dnx,
                                  const std::vector<double>& dny, double strain) const {
   const std::size_t n = c.size();
@@ -136,22 +172,11 @@ bool NeighborList::needs_rebuild(const Configuration& c, const std::vector<doubl
   const double* ry = ref_.uy.data();
   for (std::size_t i = 0; i < n; ++i) {
     const double ex = ux[i] - rx[i], ey = uy[i] - ry[i];
-    const double m =
+    motion_[i] =
         std::sqrt(dnx[i] * dnx[i] + dny[i] * dny[i]) + c.A[i] * std::sqrt(ex * ex + ey * ey);
-    motion_[i] = m == m ? m : INFINITY;  // NaN forces a rebuild, where it is reported
   }
-  double m1 = 0, m2 = 0;  // the two largest m_i
-  for (std::size_t i = 0; i < n; ++i) {
-    const double m = motion_[i];
-    if (m > m2) {
-      if (m > m1)
-        m2 = m1, m1 = m;
-      else
-        m2 = m;
-    }
-  }
-  const double dg = std::abs(strain - ref_.strain);
-  return !((m1 + m2) * (1.0 + dg) + dg * rc_ < skin_);
+  const TopTwo t = top_two(motion_.data(), n);  // NaN forces a rebuild, where it is reported
+  return bound_reached(t.m1, t.m2, strain);
 }
 
 }  // namespace sphero

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "sphero/core/error.hpp"
+#include "sphero/geometry/particle_order.hpp"
 #include "sphero/io/atomic_file.hpp"
 
 // Doubles and integers are copied as raw bytes; the format is little-endian.
@@ -74,6 +75,13 @@ class Encoder {
     const std::int64_t w = v;
     raw(&w, 8);
   }
+  void i64(const std::string& name, const std::vector<std::int32_t>& v) {
+    head(name, Type::I64, v.size());
+    for (const std::int32_t x : v) {
+      const std::int64_t w = x;
+      raw(&w, 8);
+    }
+  }
   void str(const std::string& name, const std::string& s) {
     head(name, Type::String, s.size());
     raw(s.data(), s.size());
@@ -98,6 +106,10 @@ void check_lengths(const std::string& path, const RunState& s) {
         << " entries for " << n << " particles";
       throw Error(m.str());
     }
+  if (!d.order.empty() && !is_permutation(d.order, n))
+    throw Error(prefix(path) +
+                "cannot write an inconsistent state: 'dyn/order' is not a permutation of the " +
+                std::to_string(n) + " particles");
 }
 
 // ---- reading ----
@@ -138,6 +150,11 @@ class Entries {
     const Entry& e = get(name, Type::I64);
     if (e.i.size() != 1) wrong_length(name, e.i.size(), 1);
     return e.i[0];
+  }
+  const std::vector<std::int64_t>& i64(const std::string& name, std::size_t n) {
+    const Entry& e = get(name, Type::I64);
+    if (e.i.size() != n) wrong_length(name, e.i.size(), n);
+    return e.i;
   }
   const std::string& str(const std::string& name) { return get(name, Type::String).s; }
   void use(const std::string& name) { used_.insert(name); }
@@ -308,6 +325,7 @@ void write_checkpoint(const std::string& path, const TaskParams& params, const R
   e.i64("dyn/step", d.step);
   e.f64("dyn/dnx", d.dnx);
   e.f64("dyn/dny", d.dny);
+  e.i64("dyn/order", d.order.empty() ? identity_order(c.size()) : d.order);
   const NeighborList::Reference& r = d.list_ref;
   e.f64("list/x", r.x);
   e.f64("list/y", r.y);
@@ -355,8 +373,8 @@ Checkpoint read_checkpoint(const std::string& path) {
     refuse(path, "not a sphero checkpoint (bad magic; expected \"SPHEROCK\")");
   std::uint32_t version;
   std::memcpy(&version, data.data() + 8, 4);
-  if (version != kCheckpointFormatVersion) {
-    m << "unsupported format version " << version << " (this build reads version "
+  if (version != kCheckpointFormatVersion && version != 1) {
+    m << "unsupported format version " << version << " (this build reads versions 1 to "
       << kCheckpointFormatVersion << ")";
     refuse(path, m.str());
   }
@@ -420,6 +438,16 @@ Checkpoint read_checkpoint(const std::string& path) {
   d.step = en.i64("dyn/step");
   d.dnx = en.f64("dyn/dnx", n);
   d.dny = en.f64("dyn/dny", n);
+  if (version >= 2) {
+    const std::vector<std::int64_t>& o = en.i64("dyn/order", n);
+    d.order.resize(n);
+    for (std::size_t k = 0; k < n; ++k)
+      d.order[k] = o[k] >= 0 && o[k] < std::int64_t(n) ? std::int32_t(o[k]) : -1;
+    if (!is_permutation(d.order, n))
+      refuse(path, "'dyn/order' is not a permutation of the " + std::to_string(n) + " particles");
+  } else {
+    d.order = identity_order(n);  // version 1 kept particles in the user's order
+  }
   NeighborList::Reference& r = d.list_ref;
   r.x = en.f64("list/x", n);
   r.y = en.f64("list/y", n);

@@ -36,8 +36,11 @@
 #include "small_task.hpp"
 #include "sphero/app/run_program.hpp"
 #include "sphero/core/error.hpp"
+#include "sphero/dynamics/initial_state.hpp"
 #include "sphero/forces/contact.hpp"
+#include "sphero/geometry/particle_order.hpp"
 #include "sphero/io/checkpoint.hpp"
+#include "sphero/io/config_text.hpp"
 #include "sphero/io/result_file.hpp"
 #include "sphero/measure/sampler.hpp"
 #include "sphero/run/task_params.hpp"
@@ -684,6 +687,53 @@ TEST_F(SpheroRun, ForceDumpOfTwoParticlesFollowsTheContactLaw) {
   EXPECT_NEAR(fyi, -(1 / (2 * R)) * (1 - 0.8 / (2 * R)), 1e-14);
   EXPECT_NEAR(ti_, -0.04, 1e-14);
   EXPECT_NEAR(tj_, 0, 1e-14);
+}
+
+// The integrator keeps its particles sorted along the cell grid (an internal order); the force
+// dump and the final configuration name them by the user's labels: the dump of the seed's start
+// is the relaxed placement line for line, and the final configuration is the state of the same
+// task run here, put back into labels (not its internal order).
+TEST_F(SpheroRun, ForceDumpAndFinalConfigurationAreInTheUsersLabels) {
+  const TaskParams p = small_params();
+  const Args args = task_args(p);
+  const std::vector<Outcome> r =
+      run_all({{args + Args{"-force_dump", file("seed_dump.txt")}, "dump", ""}, {args, "run", ""}});
+  ASSERT_EQ(r[0].code, kExitOk) << r[0].out;
+  ASSERT_EQ(r[1].code, kExitOk) << r[1].out;
+
+  PlacementParams pp;
+  pp.N = std::size_t(p.N), pp.alpha = p.alpha, pp.phi = p.phi, pp.seed = p.seed;
+  pp.size_ratio = p.size_ratio;
+  Configuration start = random_placement(pp);
+  RelaxParams rp;
+  rp.dt = p.dt, rp.max_motion = p.relax_max_motion, rp.target_r_over_d = p.relax_target;
+  rp.max_steps = p.relax_max_steps, rp.skin = p.skin;
+  startup_relaxation(start, rp);
+  std::istringstream in(slurp(file("seed_dump.txt")));
+  std::size_t rows = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    double i = -1, x = 0, y = 0, th = 0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf %lf %lf %lf", &i, &x, &y, &th), 4) << line;
+    ASSERT_EQ(i, double(rows));
+    EXPECT_EQ(x, start.x[rows]) << rows;  // %.17g: exact
+    EXPECT_EQ(y, start.y[rows]) << rows;
+    EXPECT_EQ(th, start.theta[rows]) << rows;
+    ++rows;
+  }
+  EXPECT_EQ(rows, start.size());
+
+  TaskRun run(p);
+  run.advance(p.total_steps());
+  const Configuration internal = run.integrator().configuration();
+  const Configuration labelled = run.integrator().user_configuration();
+  ASSERT_NE(run.integrator().order(), identity_order(internal.size()));
+  const Configuration fin = read_configuration(file("run.h5.final.txt"));
+  EXPECT_EQ(fin.x, labelled.x);
+  EXPECT_EQ(fin.y, labelled.y);
+  EXPECT_EQ(fin.theta, labelled.theta);
+  EXPECT_EQ(fin.R, start.R);  // every label keeps its particle's size
+  EXPECT_NE(fin.x, internal.x);
 }
 
 // ---- 10. the result file describes itself -------------------------------------------------------

@@ -18,6 +18,7 @@
 #include <string>
 
 #include "sphero/core/error.hpp"
+#include "sphero/geometry/particle_order.hpp"
 #include "sphero/io/atomic_file.hpp"
 #include "sphero/io/checkpoint.hpp"
 #include "test_files.hpp"
@@ -79,6 +80,7 @@ void expect_same(const RunState& a, const RunState& b) {
   expect_bits(ra.gamma, rb.gamma, "list gamma");
   expect_bits(ra.strain, rb.strain, "list strain");
   EXPECT_EQ(ra.builds, rb.builds);
+  EXPECT_EQ(a.dyn.order, b.dyn.order);
   ASSERT_EQ(a.measurements.size(), b.measurements.size());
   for (const auto& [k, v] : a.measurements) {
     ASSERT_TRUE(b.measurements.count(k)) << k;
@@ -158,19 +160,23 @@ TEST_F(CheckpointTest, ContinuationIsExact) {
   ASSERT_GT(a.sampler().series().rows(), 5u);
 }
 
-TEST_F(CheckpointTest, ContinuationIsExactRightAfterAndBeforeAListRebuild) {
+// A list build sorts the particles anew (heun_integrator.hpp): the step taken is one whose build
+// changed the order, so the checkpoint before it holds the old order and the one after the new.
+TEST_F(CheckpointTest, ContinuationIsExactRightAfterAndBeforeAListRebuildAndReorder) {
   const TaskParams p = small_task();
   TaskRun b(p);
   b.advance(2600);  // into the sampled part
-  // Step until a step rebuilds the list; keep the state from just before that step.
+  // Step until a step rebuilds the list and reorders; keep the state from just before that step.
   RunState before = b.state();
   long long builds = b.integrator().list_builds();
-  while (b.integrator().list_builds() == builds) {
+  while (b.integrator().list_builds() == builds || b.state().dyn.order == before.dyn.order) {
     before = b.state();
-    ASSERT_EQ(b.advance(1), 1) << "no rebuild before the end of the task";
+    builds = b.integrator().list_builds();
+    ASSERT_EQ(b.advance(1), 1) << "no rebuild with a reorder before the end of the task";
   }
   const RunState after = b.state();
   ASSERT_EQ(after.dyn.list_ref.builds, builds + 1);
+  ASSERT_NE(after.dyn.order, before.dyn.order);
   const long long split = after.dyn.step, end = split + 700;
 
   TaskRun a(p);
@@ -264,11 +270,11 @@ TEST_F(DamagedCheckpoint, TruncatedFilesAreRefused) {
 TEST_F(DamagedCheckpoint, BadMagicAndVersionAreRefused) {
   spit(path_, "this is a text file, not a checkpoint, long enough for a header\n");
   EXPECT_NE(error_of([&] { read_checkpoint(path_); }).find("bad magic"), std::string::npos);
-  std::string v2 = good_;
-  v2[8] = 2;
-  spit(path_, v2);
+  std::string v3 = good_;
+  v3[8] = 3;
+  spit(path_, v3);
   const std::string msg = error_of([&] { read_checkpoint(path_); });
-  EXPECT_NE(msg.find("unsupported format version 2"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("unsupported format version 3"), std::string::npos) << msg;
   EXPECT_NE(error_of([&] { read_checkpoint(file("nope.chk")); }).find("cannot open"),
             std::string::npos);
 }
@@ -340,9 +346,9 @@ std::vector<RawEntry> split_entries(const std::string& file) {
   EXPECT_EQ(pos, end);
   return out;
 }
-std::string seal(const std::vector<RawEntry>& entries) {
+std::string seal(const std::vector<RawEntry>& entries,
+                 std::uint32_t version = kCheckpointFormatVersion) {
   std::string f = std::string("SPHEROCK") + std::string(16, '\0');
-  const std::uint32_t version = 1;
   std::memcpy(&f[8], &version, 4);
   for (const RawEntry& e : entries) {
     const std::uint32_t len = std::uint32_t(e.name.size());
@@ -373,6 +379,38 @@ TEST_F(DamagedCheckpoint, LayoutIsTheDocumentedOne) {
       EXPECT_EQ(0, std::memcmp(e.data.data(), state_.dyn.config.x.data(), 64 * 8));
     }
   EXPECT_TRUE(found_x);
+}
+
+// Version 1 had no particle order: its arrays were in the user's labels, which is what the
+// identity order says. Version 2 needs the order, and a permutation.
+TEST_F(DamagedCheckpoint, AVersion1CheckpointReadsAsTheIdentityOrder) {
+  ASSERT_NE(state_.dyn.order, identity_order(64));  // the run did sort its particles
+  std::vector<RawEntry> v1;
+  for (const RawEntry& e : split_entries(good_))
+    if (e.name != "dyn/order") v1.push_back(e);
+  spit(path_, seal(v1, 1));
+  const Checkpoint ck = read_checkpoint(path_);
+  EXPECT_EQ(ck.state.dyn.order, identity_order(64));
+  RunState want = state_;
+  want.dyn.order = identity_order(64);
+  expect_same(want, ck.state);
+  TaskRun run(ck.params, ck.state);  // and it runs on
+  EXPECT_EQ(run.advance(300), 300);
+  EXPECT_EQ(run.integrator().steps(), state_.dyn.step + 300);
+
+  spit(path_, seal(v1));
+  std::string msg = error_of([&] { read_checkpoint(path_); });
+  EXPECT_NE(msg.find("missing entry 'dyn/order'"), std::string::npos) << msg;
+  const std::int64_t twice = state_.dyn.order[4];
+  for (const std::int64_t bad : {twice, std::int64_t(-1), std::int64_t(64)}) {
+    std::vector<RawEntry> e = split_entries(good_);
+    for (RawEntry& r : e)
+      if (r.name == "dyn/order") std::memcpy(&r.data[8 * 3], &bad, 8);  // a label twice, or none
+    spit(path_, seal(e));
+    msg = error_of([&] { read_checkpoint(path_); });
+    EXPECT_NE(msg.find("'dyn/order' is not a permutation of the 64 particles"), std::string::npos)
+        << bad << ": " << msg;
+  }
 }
 
 TEST_F(DamagedCheckpoint, WrongLengthMissingAndUnknownEntriesAreRefused) {

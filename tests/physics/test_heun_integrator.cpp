@@ -395,7 +395,9 @@ TEST_P(NonFinite, StateIsRefusedAtTheNextStepNamingTheParticle) {
     FAIL() << "a non-finite state was integrated silently";
   } catch (const RunError& e) {
     const std::string m = e.what();
-    EXPECT_TRUE(mentions(m, long(bad))) << m;
+    // Named by its label: index `bad` of the state is the user's particle st.order[bad].
+    ASSERT_EQ(st.order.size(), c.size());
+    EXPECT_TRUE(mentions(m, long(st.order[bad]))) << m;
     EXPECT_NE(m.find("non-finite"), std::string::npos) << m;
     // Caught at the first stage, before the force kernel spreads it to the neighbours (which
     // would then be named instead).

@@ -4,7 +4,15 @@
 //   velocity by gdot L); k2 at (x*, gamma + gdot dt); x_new = x + dt (k1 + k2)/2; then wrap.
 // Spines rotate by the step's angle; their unit vectors are renormalised each step.
 // The neighbour list is checked before each of the two force evaluations.
+//
+// Particle order. The arrays are kept in an internal order, sorted along the cell grid
+// (geometry/particle_order.hpp) at the start and at every neighbour-list build (at either stage;
+// most builds come at the predictor, which is checked first after the bound grows past the skin);
+// `order` maps an internal index to the user's particle label. The order is part of the state.
+// configuration() and observers see the internal order; user_configuration() and every message that
+// names a particle use the user's labels.
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <vector>
 
@@ -20,6 +28,9 @@ struct IntegratorParams {
   double dt = 0.02;    // time step
   double skin = 0.3;   // neighbour-list skin (length units)
   KernelKind kernel = KernelKind::Fast;
+  // When particles are sorted along the cell grid: never, at the start and at every list build
+  // (runs), or in addition at every step with a list build forced there (tests).
+  enum class Reorder { Off, AtRebuilds, EveryStep } reorder = Reorder::AtRebuilds;
 };
 
 // Everything that exact continuation needs (besides the parameters).
@@ -29,6 +40,15 @@ struct DynamicState {
   long long step = 0;
   std::vector<double> dnx, dny;      // non-affine displacement since the last list build
   NeighborList::Reference list_ref;  // what the current list was built from
+  std::vector<std::int32_t> order;   // internal index -> user label (empty: the identity)
+};
+
+// Wall-clock seconds of the parts of the steps taken while a StepTimes is attached (benchmark).
+struct StepTimes {
+  double forces1 = 0, forces2 = 0;  // the two force evaluations
+  double on = 0;                    // O(N): rates, predictor, corrector, rotation, wrap, list bound
+  double lists = 0;                 // list builds, reorders and their finiteness checks
+  long long steps = 0;
 };
 
 // Sees the configuration a step starts from, with the forces and rates that step uses.
@@ -52,7 +72,12 @@ class HeunIntegrator {
   void step(StepObserver* obs = nullptr);
 
   DynamicState state() const;
+  // Internal order (what observers see).
   const Configuration& configuration() const { return cfg_; }
+  // The same in the user's labels.
+  Configuration user_configuration() const;
+  const std::vector<std::int32_t>& order() const { return order_; }
+  long long reorders() const { return reorders_; }  // since construction (statistics)
   const NeighborList& neighbor_list() const { return nl_; }
   const Mobility& mobility() const { return mob_; }
   const IntegratorParams& params() const { return p_; }
@@ -63,12 +88,18 @@ class HeunIntegrator {
   // Test hook: called before each force evaluation with the stage's configuration (1 or 2).
   using StageHook = std::function<void(const Configuration&, const NeighborList&, int stage)>;
   void set_stage_hook(StageHook h) { hook_ = std::move(h); }
+  // Benchmark hook: adds the time of each part of every step to *t (nullptr: off).
+  void set_step_times(StepTimes* t) { times_ = t; }
 
  private:
   void init_workspace();
-  bool ensure_list(const Configuration& c, const std::vector<double>& dnx,
-                   const std::vector<double>& dny, double strain, int stage);
+  void reorder(const Configuration& by);
+  void check_finite_for_build(const Configuration& c, const std::vector<double>& dnx,
+                              const std::vector<double>& dny, int stage) const;
   void check_forces(const ForceResult& f, int stage) const;
+  [[noreturn]] void nonfinite_error(const Configuration& c, const std::vector<double>& dnx,
+                                    const std::vector<double>& dny, const Rates& k,
+                                    int stage) const;
 
   IntegratorParams p_;
   Configuration cfg_, pred_;
@@ -77,10 +108,17 @@ class HeunIntegrator {
   double strain_ = 0;
   long long step_ = 0;
   std::vector<double> dnx_, dny_, pdnx_, pdny_;
-  std::vector<double> angle_, new_ux_, new_uy_;
+  std::vector<double> angle_, new_ux_, new_uy_, motion_;
+  std::vector<std::int32_t> order_;
+  long long reorders_ = 0;
+  // The two largest motions of the state for the first stage's list check, computed by the
+  // previous step's corrector loop (not valid after construction).
+  bool have_motion_ = false;
+  TopTwo next_motion_;
   ForceResult f1_, f2_;
   Rates k1_, k2_;
   StageHook hook_;
+  StepTimes* times_ = nullptr;
 };
 
 // Rotates every (ux, uy) by its angle a into (ox, oy), branch-free with the polynomial below so

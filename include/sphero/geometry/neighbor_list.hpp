@@ -10,6 +10,7 @@
 // where dgamma is the strain since the build and r_c = 2 (A + R)_max + skin bounds |dy| of any pair
 // that can touch (the host flow shears a pair by dgamma times its dy). The list stays valid while
 // that bound is below the skin; the mean flow alone never triggers a rebuild.
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -45,6 +46,21 @@ class NeighborList {
   long long builds() const { return ref_.builds; }
   double interaction_range() const { return rc_; }
 
+  // The cell grid the list bins particles in: cells x cells cells of side L / cells >= the
+  // centre-centre range rc (fewer than 3 per side: the list tests all pairs instead).
+  struct Grid {
+    int cells = 0;
+    double rc = 0;
+  };
+  static Grid grid(const Configuration& c, double skin);
+
+  // Whether the bound above reaches the skin, given the two largest per-particle motions m1 >= m2
+  // (the integrator computes them inside its own loops) at total strain `strain`.
+  bool bound_reached(double m1, double m2, double strain) const {
+    const double dg = std::abs(strain - ref_.strain);
+    return !((m1 + m2) * (1.0 + dg) + dg * rc_ < skin_);
+  }
+
   // Smallest L the nearest-image rule allows: twice the longest centre-centre interaction range.
   static double min_box_length(double max_reach, double skin) {
     return 2.0 * (2.0 * max_reach + skin);
@@ -62,6 +78,13 @@ class NeighborList {
   std::vector<double> wx_, wy_;
   mutable std::vector<double> motion_;
 };
+
+// The two largest of m[0..n) (m1 >= m2; 0 where n < 2). NaN counts as infinite. Branch-free over
+// lanes, so it vectorises; the result is exact (a maximum does not round).
+struct TopTwo {
+  double m1 = 0, m2 = 0;
+};
+TopTwo top_two(const double* m, std::size_t n);
 
 // All pairs with spine distance < d_ij + skin by brute force (tests and tiny systems).
 void brute_force_pairs(const Configuration& c, double skin, std::vector<std::int32_t>& first,

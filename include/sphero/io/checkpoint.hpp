@@ -2,12 +2,12 @@
 // Binary checkpoint of one task: its parameters, its whole RunState and the provenance of the
 // build that wrote it. TaskRun(params, state) of a checkpoint read back continues bit for bit.
 //
-// Format (version 1). All integers are unsigned little-endian, doubles are the raw IEEE-754
-// binary64 bytes, little-endian (the code refuses to build on a big-endian host), so every value
-// is restored bit for bit.
+// Format (version 2; version 1, which had no dyn/order, is read with the identity order). All
+// integers are unsigned little-endian, doubles are the raw IEEE-754 binary64 bytes, little-endian
+// (the code refuses to build on a big-endian host), so every value is restored bit for bit.
 //
 //   header   8 bytes  magic "SPHEROCK"
-//            u32      format version (1)
+//            u32      format version (2)
 //            u32      reserved (0)
 //            u64      payload length P in bytes
 //   payload  P bytes  a sequence of named entries:
@@ -23,6 +23,8 @@
 //   config/L, config/gamma f64[1]  box
 //   config/{x,y,ux,uy,theta,R,A}   f64[N]
 //   dyn/strain f64[1], dyn/step i64[1], dyn/dnx, dyn/dny f64[N]
+//   dyn/order i64[N]       internal index -> the user's particle label (a permutation; the
+//                          per-particle arrays above and below are in the internal order)
 //   list/{x,y,ux,uy} f64[N], list/{L,gamma,strain} f64[1], list/builds i64[1]
 //   meas/<name>            f64[any] each entry of RunState::measurements
 //   relax/steps i64[1], relax/min_r_over_d f64[1], relax/halvings i64[1], relax/reached i64[1]
@@ -49,7 +51,7 @@
 
 namespace sphero {
 
-inline constexpr unsigned kCheckpointFormatVersion = 1;
+inline constexpr unsigned kCheckpointFormatVersion = 2;
 
 struct Checkpoint {
   TaskParams params;

@@ -1,0 +1,313 @@
+// The particle order (geometry/particle_order.hpp) and the integrator's reordering:
+// (a) cell_order is a stable sort by row-major cell; gather and in_user_labels undo each other;
+// (b) the branch-free wrap and the two largest motions give the bits of their plain forms;
+// (c) reordering is invisible in the user's labels: the same particles (shapes) under the same
+//     labels, on the trajectory of a run that never reorders (to rounding), and the start itself
+//     bit for bit before the first step;
+// (d) no measured quantity depends on labels (the sampler on a permuted copy of a state);
+// (e) a run restored from its state just before a reorder continues bit for bit.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <iostream>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "relaxed_state.hpp"
+#include "same_bits.hpp"
+#include "sphero/core/error.hpp"
+#include "sphero/dynamics/heun_integrator.hpp"
+#include "sphero/geometry/neighbor_list.hpp"
+#include "sphero/geometry/particle_order.hpp"
+#include "sphero/measure/sampler.hpp"
+
+namespace sphero {
+namespace {
+
+using test::same_bits;
+using Reorder = IntegratorParams::Reorder;
+
+bool same_bits(const Configuration& a, const Configuration& b) {
+  return same_bits(a.x, b.x) && same_bits(a.y, b.y) && same_bits(a.ux, b.ux) &&
+         same_bits(a.uy, b.uy) && same_bits(a.theta, b.theta) && same_bits(a.R, b.R) &&
+         same_bits(a.A, b.A) && a.box.L == b.box.L && a.box.gamma == b.box.gamma;
+}
+bool same_bits(const DynamicState& a, const DynamicState& b) {
+  return same_bits(a.config, b.config) && a.strain == b.strain && a.step == b.step &&
+         same_bits(a.dnx, b.dnx) && same_bits(a.dny, b.dny) &&
+         same_bits(a.list_ref.x, b.list_ref.x) && same_bits(a.list_ref.uy, b.list_ref.uy) &&
+         a.list_ref.builds == b.list_ref.builds && a.order == b.order;
+}
+
+// A dense relaxed state, large enough for a 3 x 3 (here 5 x 5 or more) cell grid.
+Configuration dense(double alpha, double phi, std::size_t n, std::uint64_t seed) {
+  return test::relaxed_configuration(alpha, phi, n, seed);
+}
+
+// --- (a) ---------------------------------------------------------------------------------------
+
+TEST(CellOrder, IsAStableRowMajorSortByCell) {
+  Configuration c = dense(1.0, 0.85, 300, 5);
+  const NeighborList::Grid g = NeighborList::grid(c, 0.3);
+  ASSERT_GE(g.cells, 3);
+  // Unwrapped copies in other images must land in the same cells.
+  c.x[7] += 3 * c.box.L;
+  c.y[11] -= c.box.L, c.x[11] -= c.box.gamma * c.box.L;
+  const std::vector<std::int32_t> perm = cell_order(c, 0.3);
+  ASSERT_TRUE(is_permutation(perm, c.size()));
+  const double cw = c.box.L / g.cells;
+  auto cell = [&](std::size_t i) {
+    double x = c.x[i], y = c.y[i];
+    c.box.wrap(x, y);
+    return int(std::floor((y + 0.5 * c.box.L) / cw)) * g.cells + int(std::floor(x / cw));
+  };
+  long long changes = 0;
+  for (std::size_t k = 1; k < perm.size(); ++k) {
+    const int a = cell(std::size_t(perm[k - 1])), b = cell(std::size_t(perm[k]));
+    ASSERT_LE(a, b) << k;
+    if (a == b) {
+      EXPECT_LT(perm[k - 1], perm[k]) << "not stable at " << k;
+    }
+    changes += a != b;
+  }
+  EXPECT_GT(changes, g.cells * g.cells / 2);  // the particles do fill many cells
+  // Sorting the sorted gives the identity.
+  Configuration s = c;
+  gather(s, perm);
+  EXPECT_EQ(cell_order(s, 0.3), identity_order(c.size()));
+  // A grid below 3 x 3: no order.
+  const Configuration small = make_bidisperse(20, 1.0, 0.85, 1.4);
+  ASSERT_LT(NeighborList::grid(small, 0.3).cells, 3);
+  EXPECT_TRUE(cell_order(small, 0.3).empty());
+}
+
+TEST(CellOrder, GatherAndUserLabelsUndoEachOther) {
+  const Configuration c = dense(0.5, 0.84, 200, 3);
+  std::vector<std::int32_t> perm = identity_order(c.size());
+  std::mt19937 rng(4);
+  std::shuffle(perm.begin(), perm.end(), rng);
+  Configuration p = c;
+  gather(p, perm);
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    EXPECT_EQ(p.x[k], c.x[std::size_t(perm[k])]);
+    EXPECT_EQ(p.R[k], c.R[std::size_t(perm[k])]);
+  }
+  // An order gathered with the same permutation maps every internal index to its label.
+  std::vector<std::int32_t> order = identity_order(c.size());
+  gather(order, perm);
+  EXPECT_EQ(order, perm);
+  EXPECT_TRUE(same_bits(in_user_labels(p, order), c));
+  EXPECT_FALSE(is_permutation({0, 2, 2}, 3));
+  EXPECT_FALSE(is_permutation({0, 1, 3}, 3));
+  EXPECT_FALSE(is_permutation({0, 1}, 3));
+  EXPECT_TRUE(is_permutation({2, 0, 1}, 3));
+}
+
+// --- (b) ---------------------------------------------------------------------------------------
+
+TEST(BoxWrap, BranchFreeWrapGivesTheBitsOfWrap) {
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-2.6, 2.6);
+  long long n = 0;
+  for (const double gamma : {0.0, 0.3, -0.41, 0.5}) {
+    Box b;
+    b.L = 17.3;
+    b.gamma = gamma;
+    const double L = b.L, h = 0.5 * L;
+    std::vector<std::pair<double, double>> pts = {
+        {0, h},           {0, -h},
+        {L, 0},           {-0.0, 0},
+        {L, h},           {std::nextafter(L, 0.0), std::nextafter(h, 0.0)},
+        {-1e-300, -h},    {std::nextafter(0.0, -1.0), std::nextafter(-h, 0.0)},
+        {3 * L, 2.5 * L}, {-L, std::nextafter(h, 1e9)}};
+    for (int k = 0; k < 20000; ++k) pts.push_back({u(rng) * L, u(rng) * L});
+    for (int k = 0; k < 2000; ++k)
+      pts.push_back({u(rng) * L, (u(rng) > 0 ? h : -h) + u(rng) * 1e-14});
+    for (const auto& [x0, y0] : pts) {
+      double x = x0, y = y0, xs = x0, ys = y0;
+      b.wrap(x, y);
+      b.wrap_select(xs, ys);
+      ASSERT_TRUE(same_bits(std::vector<double>{x, y}, std::vector<double>{xs, ys}))
+          << x0 << " " << y0 << " gamma " << gamma;
+      ++n;
+    }
+  }
+  EXPECT_GT(n, 80000);
+}
+
+TEST(TopTwo, AreTheTwoLargestWithNaNAsInfinite) {
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (std::size_t n : {0u, 1u, 2u, 7u, 8u, 9u, 16u, 33u, 1000u}) {
+    for (int rep = 0; rep < 20; ++rep) {
+      std::vector<double> m(n);
+      for (double& v : m) v = rep % 3 == 0 ? std::floor(4 * u(rng)) : u(rng);  // ties too
+      if (rep % 5 == 4 && n > 3) m[n / 2] = std::numeric_limits<double>::quiet_NaN();
+      std::vector<double> s = m;
+      for (double& v : s) v = v == v ? v : INFINITY;
+      std::sort(s.begin(), s.end(), std::greater<double>());
+      const TopTwo t = top_two(m.data(), n);
+      EXPECT_EQ(t.m1, n > 0 ? std::max(s[0], 0.0) : 0.0) << n;
+      EXPECT_EQ(t.m2, n > 1 ? std::max(s[1], 0.0) : 0.0) << n;
+    }
+  }
+}
+
+// --- (c) ---------------------------------------------------------------------------------------
+
+TEST(Reorder, StartInUserLabelsIsTheStartBitForBit) {
+  const Configuration c = dense(1.0, 0.85, 400, 21);
+  IntegratorParams p;
+  HeunIntegrator h(p, c);
+  EXPECT_TRUE(same_bits(h.user_configuration(), c));
+  EXPECT_EQ(h.reorders(), 1);  // sorted at the start: the relaxed placement is in random order
+  EXPECT_NE(h.order(), identity_order(c.size()));
+}
+
+// The same start integrated without reordering, with it at list builds and with it (and a list
+// build) at every step: per label, the same particle (its shape) on the same trajectory. Sums
+// over pairs run in other orders, so trajectories differ by rounding, which the dense flow
+// amplifies slowly; over these steps the differences stay below 1e-14 (measured), while a label
+// given to another particle would be off by a particle's size.
+TEST(Reorder, ChangesNoLabel) {
+  for (const double alpha : {0.01, 4.0}) {
+    const Configuration c = dense(alpha, alpha > 1 ? 0.9 : 0.85, alpha > 1 ? 200 : 500, 8);
+    IntegratorParams p;
+    p.gdot = 1e-2;
+    IntegratorParams off = p, every = p;
+    off.reorder = Reorder::Off;
+    every.reorder = Reorder::EveryStep;
+    HeunIntegrator h0(off, c), h1(p, c), h2(every, c);
+    const int steps = 400;
+    for (int s = 0; s < steps; ++s) h0.step(), h1.step(), h2.step();
+    EXPECT_EQ(h0.reorders(), 0);
+    EXPECT_GE(h1.reorders(), 3) << "too few list builds";
+    // Forced at every step, a sort that changes nothing is not counted.
+    EXPECT_GT(h2.reorders(), h1.reorders());
+    std::cout << "alpha " << alpha << ": reorders " << h1.reorders() << " at list builds ("
+              << h1.list_builds() << " builds), " << h2.reorders() << " forced\n";
+    const Configuration u0 = h0.user_configuration();
+    EXPECT_EQ(h0.order(), identity_order(c.size()));
+    EXPECT_TRUE(same_bits(u0.x, h0.configuration().x));
+    for (const HeunIntegrator* h : {&h1, &h2}) {
+      EXPECT_TRUE(is_permutation(h->order(), c.size()));
+      const Configuration u = h->user_configuration();
+      // The particles behind the labels: internal index k is label order[k] with its shape.
+      for (std::size_t k = 0; k < c.size(); ++k) {
+        const std::size_t i = std::size_t(h->order()[k]);
+        ASSERT_EQ(h->configuration().R[k], c.R[i]);
+        ASSERT_EQ(h->configuration().x[k], u.x[i]);
+      }
+      EXPECT_TRUE(same_bits(u.R, c.R) && same_bits(u.A, c.A));
+      double worst = 0, worst_theta = 0;
+      for (std::size_t i = 0; i < c.size(); ++i) {
+        double dx = u.x[i] - u0.x[i], dy = u.y[i] - u0.y[i];
+        u.box.nearest_image(dx, dy);
+        worst = std::max(worst, std::hypot(dx, dy));
+        worst_theta = std::max(worst_theta, std::abs(u.theta[i] - u0.theta[i]));
+      }
+      std::cout << "  largest difference per label: position " << worst << ", angle " << worst_theta
+                << "\n";
+      EXPECT_LT(worst, 1e-10);
+      EXPECT_LT(worst_theta, 1e-10);
+      // The other particles are far: a label swapped with its neighbour would be seen.
+      EXPECT_EQ(u.box.gamma, u0.box.gamma);
+    }
+  }
+}
+
+// --- (d) ---------------------------------------------------------------------------------------
+
+// Every measured quantity of one sample, taken on a state and on the same state with its
+// particles in another order: sums in another order round differently, counts are the same.
+TEST(Reorder, NoMeasuredQuantityDependsOnLabels) {
+  for (const double alpha : {0.0, 1.0, 4.0}) {
+    Configuration c = dense(alpha, alpha > 1 ? 0.9 : 0.86, 300, 17);
+    IntegratorParams p;
+    p.reorder = Reorder::Off;
+    HeunIntegrator h(p, c);
+    for (int s = 0; s < 200; ++s) h.step();  // sheared a little: anisotropic contacts
+    c = h.configuration();
+    std::vector<std::int32_t> perm = identity_order(c.size());
+    std::mt19937 rng(unsigned(alpha * 10) + 1);
+    std::shuffle(perm.begin(), perm.end(), rng);
+    Configuration q = c;
+    gather(q, perm);
+    ArrayMap saved[2];
+    ArrayMap results[2];
+    std::vector<double> row[2];
+    for (int v = 0; v < 2; ++v) {
+      const Configuration& cc = v ? q : c;
+      NeighborList nl(p.skin);
+      nl.build(cc, h.strain());
+      ForceResult f;
+      compute_forces(cc, nl, KernelKind::Fast, Extras::Yes, f);
+      const Mobility mob = Mobility::of(cc);
+      Rates r;
+      compute_rates(cc, f, mob, p.gdot, r);
+      Sampler smp(mob, p.gdot, alpha, ContactMeasurementOptions{});
+      for (int k = 0; k < 3; ++k) smp.observe(cc, nl, f, r, h.strain(), h.steps());
+      smp.save(saved[v]);
+      smp.results(results[v]);
+      for (const std::string& name : smp.series().names())
+        row[v].push_back(smp.series().column(name).back());
+    }
+    auto close = [](const std::vector<double>& a, const std::vector<double>& b) {
+      if (a.size() != b.size()) return false;
+      for (std::size_t k = 0; k < a.size(); ++k) {
+        if (std::isnan(a[k]) && std::isnan(b[k])) continue;
+        if (!(std::abs(a[k] - b[k]) <= 1e-9 * (1 + std::abs(a[k])))) return false;
+      }
+      return true;
+    };
+    for (int part = 0; part < 2; ++part) {
+      const ArrayMap& a = part ? results[0] : saved[0];
+      const ArrayMap& b = part ? results[1] : saved[1];
+      ASSERT_EQ(a.size(), b.size());
+      for (const auto& [k, va] : a) {
+        ASSERT_TRUE(b.count(k)) << k;
+        EXPECT_TRUE(close(va, b.at(k))) << "alpha " << alpha << ": " << k;
+      }
+    }
+    EXPECT_TRUE(close(row[0], row[1])) << "alpha " << alpha << ": the sample's series row";
+  }
+}
+
+// --- (e) ---------------------------------------------------------------------------------------
+
+TEST(Reorder, RestoredJustBeforeAReorderContinuesBitForBit) {
+  const Configuration c = dense(1.0, 0.86, 400, 30);
+  IntegratorParams p;
+  p.gdot = 1e-2;
+  HeunIntegrator straight(p, c);
+  DynamicState before;
+  long long at = -1;
+  for (int s = 0; s < 3000 && at < 0; ++s) {
+    const DynamicState st = straight.state();
+    const long long r = straight.reorders();
+    straight.step();
+    if (straight.reorders() > r) before = st, at = st.step;
+  }
+  ASSERT_GE(at, 0) << "no reorder in 3000 steps";
+  EXPECT_NE(before.order, identity_order(c.size()));  // reordered at the start already
+  HeunIntegrator restored(p, before);
+  for (long long s = at; s < at + 500; ++s) restored.step();
+  for (long long s = at + 1; s < at + 500; ++s) straight.step();
+  EXPECT_EQ(restored.reorders(), straight.reorders() - 1);  // all but the start's
+  EXPECT_TRUE(same_bits(restored.state(), straight.state()));
+  EXPECT_NE(restored.state().order, before.order);
+  // A state without an order (as written before orders were kept) is the identity order.
+  DynamicState plain = before;
+  plain.order.clear();
+  HeunIntegrator identity(p, plain);
+  EXPECT_EQ(identity.order(), identity_order(c.size()));
+  DynamicState broken = before;
+  broken.order[0] = broken.order[1];
+  EXPECT_THROW(HeunIntegrator(p, broken), Error);
+}
+
+}  // namespace
+}  // namespace sphero
