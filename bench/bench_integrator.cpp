@@ -1,10 +1,12 @@
 // Benchmark of the integrator's hot loop: Heun steps per second and ns per particle-step at
-// N = 1024, dt = 0.02, gdot = 1e-4, after the start-up relaxation and a warm-up, for the fast
-// kernel and for the reference kernel on the same state (the speed-up is reported in the same run),
-// and the cost of the full measurement suite every 100 steps relative to the same steps without.
-// With --blocking, instead: the time of blocking_analysis on 10^6 correlated samples.
+// dt = 0.02, gdot = 1e-4, after the start-up relaxation and a warm-up, for the fast kernel and for
+// the reference kernel on the same state (the speed-up is reported in the same run), the parts of
+// a step (the two force evaluations, the O(N) rest, list builds and reorders), and the cost of the
+// full measurement suite every 100 steps relative to the same steps without. Several N give the
+// N-scaling table (fewer steps at large N). With --blocking, instead: the time of
+// blocking_analysis on 10^6 correlated samples.
 //
-//   sphero-bench [--steps S] [--warmup W] [--N N] [--case alpha:phi ...] | --blocking | --help
+//   sphero-bench [--steps S] [--warmup W] [--N N,...] [--case alpha:phi ...] | --blocking | --help
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -19,6 +21,7 @@
 #include "sphero/core/random.hpp"
 #include "sphero/dynamics/heun_integrator.hpp"
 #include "sphero/dynamics/initial_state.hpp"
+#include "sphero/geometry/particle_order.hpp"
 #include "sphero/measure/sampler.hpp"
 #include "sphero/stats/block_average.hpp"
 
@@ -39,15 +42,19 @@ double time_steps(HeunIntegrator& integ, long long steps, StepObserver* obs = nu
 }
 
 constexpr char kUsage[] =
-    "usage: sphero-bench [--steps S] [--warmup W] [--N N] [--case alpha:phi ...]\n"
+    "usage: sphero-bench [--steps S] [--warmup W] [--N N,...] [--case alpha:phi ...]\n"
     "       sphero-bench --blocking\n"
     "\n"
-    "Integrator (default): Heun steps per second and ns per particle-step for each case, fast and\n"
-    "reference kernels on the same state, and the extra cost of the measurement suite every 100\n"
-    "steps.\n"
-    "  --steps S        timed steps per case (default 20000; the reference kernel runs S/4)\n"
-    "  --warmup W       steps after the start-up relaxation before timing (default 5000)\n"
-    "  --N N            particles (default 1024)\n"
+    "Integrator (default): Heun steps per second and ns per particle-step for each N and case,\n"
+    "fast and reference kernels on the same state, the parts of a step in ns per particle-step\n"
+    "(force evaluations 1 and 2, the O(N) rest: rates, predictor, corrector, rotation, wrap and\n"
+    "the list bound; list builds with reorders), and the extra cost of the measurement suite\n"
+    "every 100 steps.\n"
+    "  --steps S        timed steps per case at N <= 1024 (default 20000; S 1024/N above, at\n"
+    "                   least 200; the reference kernel runs a quarter of them)\n"
+    "  --warmup W       steps after the start-up relaxation before timing (default 5000; scaled\n"
+    "                   like S, at least 200)\n"
+    "  --N N,...        particles, one or more (default 1024), e.g. 256,1024,4096,16384,65536\n"
     "  --case alpha:phi a case to run, repeatable (default 0:0.84 0.01:0.845 1:0.88 4:0.905)\n"
     "\n"
     "  --blocking       only time blocking_analysis (the error of a run's series) on 10^6\n"
@@ -83,11 +90,91 @@ int bench_blocking() {
   return 0;
 }
 
+struct Parts {
+  double f1, f2, on, lists;  // ns per particle-step
+};
+
+Parts parts_of(const StepTimes& t, std::size_t N) {
+  const double k = 1e9 / double(t.steps) / double(N);
+  return {t.forces1 * k, t.forces2 * k, t.on * k, t.lists * k};
+}
+
+bool parse_sizes(const char* text, std::vector<std::size_t>& out) {
+  out.clear();
+  for (const char* p = text; *p;) {
+    char* end = nullptr;
+    const long long v = std::strtoll(p, &end, 10);
+    if (end == p || v < 2) return false;
+    out.push_back(std::size_t(v));
+    p = end;
+    if (*p == ',')
+      ++p;
+    else if (*p)
+      return false;
+  }
+  return !out.empty();
+}
+
+void run_case(const Case& c, std::size_t N, long long steps, long long warmup) {
+  PlacementParams pp;
+  pp.N = N;
+  pp.alpha = c.alpha;
+  pp.phi = c.phi;
+  pp.seed = 7;
+  Configuration cfg = random_placement(pp);
+  // The relaxation runs in placement order, which at large N misses the caches for minutes:
+  // sorted first (labels do not matter here).
+  const std::vector<std::int32_t> perm = cell_order(cfg, RelaxParams{}.skin);
+  if (!perm.empty()) gather(cfg, perm);
+  startup_relaxation(cfg, RelaxParams{});
+  IntegratorParams ip;
+  ip.gdot = 1e-4;
+  HeunIntegrator fast(ip, cfg);
+  for (long long s = 0; s < warmup; ++s) fast.step();
+  IntegratorParams rp = ip;
+  rp.kernel = KernelKind::Reference;
+  HeunIntegrator ref(rp, fast.state());
+  const long long b0 = fast.list_builds(), r0 = fast.reorders();
+  const double tf = time_steps(fast, steps);
+  const long long rebuilds = fast.list_builds() - b0, reorders = fast.reorders() - r0;
+  StepTimes ref_times;
+  ref.set_step_times(&ref_times);
+  const long long ref_steps = std::max(1LL, steps / 4);
+  const double tr = time_steps(ref, ref_steps);
+  // The same steps again with the full sampler every 100 steps (stress, contacts, histograms),
+  // timed in pairs of 100-step chunks with and without it: the two runs go through the same
+  // states (measuring does not change the trajectory), and a slow spell of a shared machine
+  // hits both alike. The unmeasured run also gives the parts of a step (its clock reads cost
+  // about 0.2 ns per particle-step at N = 1024, so the headline figure comes from the run above).
+  HeunIntegrator measured(ip, fast.state());
+  Sampler sampler(measured.mobility(), ip.gdot, c.alpha, ContactMeasurementOptions{});
+  HeunIntegrator unmeasured(ip, fast.state());
+  StepTimes times;
+  unmeasured.set_step_times(&times);
+  double tu = 0, tm = 0;
+  for (long long done = 0; done < steps; done += 100) {
+    tu += time_steps(unmeasured, 100);
+    tm += time_steps(measured, 100, &sampler, 100);
+  }
+  const double samples = double((steps + 99) / 100);
+  const double ns_fast = tf / double(steps) / double(N) * 1e9;
+  const double ns_ref = tr / double(ref_steps) / double(N) * 1e9;
+  const Parts pf = parts_of(times, N), pr = parts_of(ref_times, N);
+  const double kernel_speedup = (pr.f1 + pr.f2) / (pf.f1 + pf.f2);
+  std::printf(
+      "%6.3g %6.3f %6zu %7.2f %9.0f %8.1f %7.1f %7.1f %7.1f %7.2f %8.1f %7.2f %7.2f %6lld %5lld "
+      "%+10.1f%% %9.0f\n",
+      c.alpha, c.phi, N, double(fast.neighbor_list().size()) / double(N), double(steps) / tf,
+      ns_fast, pf.f1, pf.f2, pf.on, pf.lists, ns_ref, ns_ref / ns_fast, kernel_speedup, rebuilds,
+      reorders, 100.0 * (tm - tu) / tu, (tm - tu) / samples * 1e6);
+  std::fflush(stdout);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   long long steps = 20000, warmup = 5000;
-  std::size_t N = 1024;
+  std::vector<std::size_t> sizes = {1024};
   std::vector<Case> cases;
   bool blocking = false;
   for (int a = 1; a < argc; ++a) {
@@ -101,9 +188,13 @@ int main(int argc, char** argv) {
       steps = std::atoll(argv[++a]);
     else if (k == "--warmup" && a + 1 < argc)
       warmup = std::atoll(argv[++a]);
-    else if (k == "--N" && a + 1 < argc)
-      N = std::size_t(std::atoll(argv[++a]));
-    else if (k == "--case" && a + 1 < argc) {
+    else if (k == "--N" && a + 1 < argc) {
+      if (!parse_sizes(argv[++a], sizes)) {
+        std::fprintf(stderr, "sphero-bench: --N wants particle counts N,N,..., got '%s'\n",
+                     argv[a]);
+        return 2;
+      }
+    } else if (k == "--case" && a + 1 < argc) {
       Case c{};
       if (std::sscanf(argv[++a], "%lf:%lf", &c.alpha, &c.phi) != 2) {
         std::fprintf(stderr, "sphero-bench: --case wants alpha:phi, got '%s'\n", argv[a]);
@@ -120,50 +211,21 @@ int main(int argc, char** argv) {
   if (blocking) return bench_blocking();
   if (cases.empty()) cases = {{0.0, 0.84}, {0.01, 0.845}, {1.0, 0.88}, {4.0, 0.905}};
 
-  std::printf("# N = %zu, dt = 0.02, gdot = 1e-4, %lld timed steps after %lld warm-up steps\n", N,
-              steps, warmup);
-  std::printf("%6s %6s %9s %12s %12s %12s %9s %9s %12s %10s\n", "alpha", "phi", "pairs/N",
-              "steps/s", "ns/(N step)", "ref ns/(N s)", "speed-up", "rebuilds", "measure/100",
-              "us/sample");
-  for (const Case& c : cases) {
-    PlacementParams pp;
-    pp.N = N;
-    pp.alpha = c.alpha;
-    pp.phi = c.phi;
-    pp.seed = 7;
-    Configuration cfg = random_placement(pp);
-    startup_relaxation(cfg, RelaxParams{});
-    IntegratorParams ip;
-    ip.gdot = 1e-4;
-    HeunIntegrator fast(ip, cfg);
-    for (long long s = 0; s < warmup; ++s) fast.step();
-    IntegratorParams rp = ip;
-    rp.kernel = KernelKind::Reference;
-    HeunIntegrator ref(rp, fast.state());
-    const long long b0 = fast.list_builds();
-    const double tf = time_steps(fast, steps);
-    const long long rebuilds = fast.list_builds() - b0;
-    const double tr = time_steps(ref, steps / 4);
-    // The same steps again with the full sampler every 100 steps (stress, contacts, histograms),
-    // timed in pairs of 100-step chunks with and without it: the two runs go through the same
-    // states (measuring does not change the trajectory), and a slow spell of a shared machine
-    // hits both alike.
-    HeunIntegrator measured(ip, fast.state());
-    Sampler sampler(measured.mobility(), ip.gdot, c.alpha, ContactMeasurementOptions{});
-    HeunIntegrator unmeasured(ip, fast.state());
-    double tu = 0, tm = 0;
-    for (long long done = 0; done < steps; done += 100) {
-      tu += time_steps(unmeasured, 100);
-      tm += time_steps(measured, 100, &sampler, 100);
-    }
-    const double samples = double((steps + 99) / 100);
-    const double ns_fast = tf / double(steps) / double(N) * 1e9;
-    const double ns_ref = tr / double(steps / 4) / double(N) * 1e9;
-    std::printf("%6.3g %6.3f %9.2f %12.0f %12.1f %12.1f %9.2f %9lld %+11.1f%% %10.0f\n", c.alpha,
-                c.phi, double(fast.neighbor_list().size()) / double(N), double(steps) / tf, ns_fast,
-                ns_ref, ns_ref / ns_fast, rebuilds, 100.0 * (tm - tu) / tu,
-                (tm - tu) / samples * 1e6);
-    std::fflush(stdout);
+  std::printf(
+      "# dt = 0.02, gdot = 1e-4; %lld timed steps after %lld warm-up steps at N <= 1024, "
+      "scaled by 1024/N above (at least 200)\n"
+      "# ns per particle-step: whole step; force evaluations 1 and 2, the O(N) rest (rates,\n"
+      "# predictor, corrector, rotation, wrap, list bound) and list builds with reorders; the\n"
+      "# reference kernel's whole step, the speed-up of the step and of the force evaluations\n",
+      steps, warmup);
+  std::printf("%6s %6s %6s %7s %9s %8s %7s %7s %7s %7s %8s %7s %7s %6s %5s %11s %9s\n", "alpha",
+              "phi", "N", "pairs/N", "steps/s", "ns/(N s)", "force1", "force2", "O(N)", "lists",
+              "ref step", "step x", "force x", "builds", "sorts", "measure/100", "us/sample");
+  for (const std::size_t N : sizes) {
+    const double scale = N > 1024 ? 1024.0 / double(N) : 1.0;
+    const long long s = std::max(200LL, std::llround(double(steps) * scale));
+    const long long w = std::max(200LL, std::llround(double(warmup) * scale));
+    for (const Case& c : cases) run_case(c, N, s, w);
   }
   return 0;
 }

@@ -136,12 +136,13 @@ inline double motion(double dnx, double dny, double A, double ux, double uy, dou
   return std::sqrt(dnx * dnx + dny * dny) + A * std::sqrt(ex * ex + ey * ey);
 }
 
-// Flags of the fused loops: a non-finite result, a rotation angle beyond the polynomial's range.
-constexpr int kBad = 1, kBigAngle = 2;
+// Flags of the fused loops: a non-finite result, a rotation angle beyond the polynomial's range,
+// a position outside the box.
+constexpr int kBad = 1, kBigAngle = 2, kOut = 4;
 
 // Stage 1 after the first force evaluation, one pass: the rates k1 (dr/dt = gdot y xhat + F/Area,
 // dtheta/dt = host spin + tau/(I Area)), the predictor x* = x + dt k1 (unwrapped), the rotated
-// spines, the non-affine displacements and each particle's motion for the second list check.
+// spines and each particle's motion for the second list check.
 // The arrays do not overlap (restrict: the loop vectorises).
 int stage1(std::size_t n, double dt, double gdot, const double* __restrict x,
            const double* __restrict y, const double* __restrict ux, const double* __restrict uy,
@@ -151,8 +152,7 @@ int stage1(std::size_t n, double dt, double gdot, const double* __restrict x,
            const double* __restrict aniso, const double* __restrict rx, const double* __restrict ry,
            double* __restrict vx, double* __restrict vy, double* __restrict w,
            double* __restrict px, double* __restrict py, double* __restrict pux,
-           double* __restrict puy, double* __restrict angle, double* __restrict pdnx,
-           double* __restrict pdny, double* __restrict mot) {
+           double* __restrict puy, double* __restrict mot) {
   int bad = 0, big = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double v1x = gdot * y[i] + fx[i] * inv_area[i];
@@ -162,10 +162,10 @@ int stage1(std::size_t n, double dt, double gdot, const double* __restrict x,
     const double a = dt * w1;
     px[i] = x[i] + dt * v1x;
     py[i] = y[i] + dt * v1y;
-    angle[i] = a;
+    // The predictor's non-affine displacements, kept in registers (predicted_displacements()
+    // stores them where they are needed).
     const double ddx = dnx[i] + dt * fx[i] * inv_area[i];
     const double ddy = dny[i] + dt * fy[i] * inv_area[i];
-    pdnx[i] = ddx, pdny[i] = ddy;
     double ox, oy;
     rotate_small(ux[i], uy[i], a, ox, oy);
     pux[i] = ox, puy[i] = oy;
@@ -178,9 +178,9 @@ int stage1(std::size_t n, double dt, double gdot, const double* __restrict x,
 
 // Stage 2 after the second force evaluation, one pass: the rates k2 at the predictor, the
 // corrector x += h (k1 + k2) (h = dt/2) with theta and the non-affine displacements, the rotated
-// spines (into nux, nuy), the wrap into the box of the step's end and each particle's motion for
-// the next step's first list check.
-int stage2(std::size_t n, double h, double gdot, const Box box, const double* __restrict py,
+// spines (into nux, nuy) and each particle's motion for the next step's first list check; whether
+// a position left the box (kOut).
+int stage2(std::size_t n, double h, double gdot, double L, const double* __restrict py,
            const double* __restrict pux, const double* __restrict puy, const double* __restrict A,
            const double* __restrict v1x, const double* __restrict v1y, const double* __restrict w1,
            const double* __restrict f1x, const double* __restrict f1y, const double* __restrict f2x,
@@ -191,13 +191,14 @@ int stage2(std::size_t n, double h, double gdot, const Box box, const double* __
            double* __restrict y, double* __restrict theta, double* __restrict angle,
            double* __restrict dnx, double* __restrict dny, double* __restrict nux,
            double* __restrict nuy, double* __restrict mot) {
-  int bad = 0, big = 0;
+  int bad = 0, big = 0, out = 0;
+  const double half = 0.5 * L;
   for (std::size_t i = 0; i < n; ++i) {
     const double v2x = gdot * py[i] + f2x[i] * inv_area[i];
     const double v2y = f2y[i] * inv_area[i];
     const double w2 = host_spin(gdot, aniso[i], pux[i], puy[i]) + tau2[i] * inv_ia[i];
-    double xi = x[i] + h * (v1x[i] + v2x);
-    double yi = y[i] + h * (v1y[i] + v2y);
+    const double xi = x[i] + h * (v1x[i] + v2x);
+    const double yi = y[i] + h * (v1y[i] + v2y);
     const double dth = h * (w1[i] + w2);
     theta[i] += dth;
     angle[i] = dth;
@@ -206,14 +207,16 @@ int stage2(std::size_t n, double h, double gdot, const Box box, const double* __
     dnx[i] = ddx, dny[i] = ddy;
     bad |= nonfinite(xi + yi + dth + ddx + ddy);
     big |= !(std::abs(dth) < 0.05);
-    box.wrap_select(xi, yi);
+    // Box::wrap leaves a point with 0 < x < L, -L/2 <= y < L/2 as it is (bit for bit); the rare
+    // others (at gdot = 1e-4 about one in 10^6 particle-steps) are wrapped after the loop.
+    out |= !((xi > 0) & (xi < L) & (yi >= -half) & (yi < half));
     x[i] = xi, y[i] = yi;
     double ox, oy;
     rotate_small(ux[i], uy[i], dth, ox, oy);
     nux[i] = ox, nuy[i] = oy;
     mot[i] = motion(ddx, ddy, A[i], ox, oy, rx[i], ry[i]);
   }
-  return (bad ? kBad : 0) | (big ? kBigAngle : 0);
+  return (bad ? kBad : 0) | (big ? kBigAngle : 0) | (out ? kOut : 0);
 }
 
 // Redoes the rotations (and their motions) whose angle is beyond the polynomial's range.
@@ -284,6 +287,17 @@ void HeunIntegrator::check_forces(const ForceResult& f, int stage) const {
   throw RunError(m.str(), step_, strain_);
 }
 
+// The predictor's non-affine displacements into pdnx_, pdny_, as stage1 computes them (for the
+// rare readers: the second-stage build's check and the big-angle fix). Reads the stage-1 forces and
+// dnx_, dny_ as the step started (so only before the second stage changes them).
+void HeunIntegrator::predicted_displacements() {
+  const double dt = p_.dt;
+  for (std::size_t i = 0; i < cfg_.size(); ++i) {
+    pdnx_[i] = dnx_[i] + dt * f1_.fx[i] * mob_.inv_area[i];
+    pdny_[i] = dny_[i] + dt * f1_.fy[i] * mob_.inv_area[i];
+  }
+}
+
 void HeunIntegrator::step(StepObserver* obs) {
   const std::size_t n = cfg_.size();
   const double dt = p_.dt, gdot = p_.gdot;
@@ -318,17 +332,20 @@ void HeunIntegrator::step(StepObserver* obs) {
   pred_.box = cfg_.box;
   pred_.box.advance_strain(gdot * dt);
   const NeighborList::Reference& ref = nl_.reference();
-  int flags = stage1(n, dt, gdot, cfg_.x.data(), cfg_.y.data(), cfg_.ux.data(), cfg_.uy.data(),
-                     cfg_.A.data(), dnx_.data(), dny_.data(), f1_.fx.data(), f1_.fy.data(),
-                     f1_.tau.data(), mob_.inv_area.data(), mob_.inv_inertia_area.data(),
-                     mob_.anisotropy.data(), ref.ux.data(), ref.uy.data(), k1_.vx.data(),
-                     k1_.vy.data(), k1_.w.data(), pred_.x.data(), pred_.y.data(), pred_.ux.data(),
-                     pred_.uy.data(), angle_.data(), pdnx_.data(), pdny_.data(), motion_.data());
+  int flags =
+      stage1(n, dt, gdot, cfg_.x.data(), cfg_.y.data(), cfg_.ux.data(), cfg_.uy.data(),
+             cfg_.A.data(), dnx_.data(), dny_.data(), f1_.fx.data(), f1_.fy.data(), f1_.tau.data(),
+             mob_.inv_area.data(), mob_.inv_inertia_area.data(), mob_.anisotropy.data(),
+             ref.ux.data(), ref.uy.data(), k1_.vx.data(), k1_.vy.data(), k1_.w.data(),
+             pred_.x.data(), pred_.y.data(), pred_.ux.data(), pred_.uy.data(), motion_.data());
   if (flags & kBad) nonfinite_error(cfg_, dnx_, dny_, k1_, 1);
-  if (flags & kBigAngle)
+  if (flags & kBigAngle) {
+    predicted_displacements();
+    for (std::size_t i = 0; i < n; ++i) angle_[i] = dt * k1_.w[i];  // as in stage1
     fix_big_angles(n, cfg_.ux.data(), cfg_.uy.data(), angle_.data(), pdnx_.data(), pdny_.data(),
                    cfg_.A.data(), ref.ux.data(), ref.uy.data(), pred_.ux.data(), pred_.uy.data(),
                    motion_.data());
+  }
   const TopTwo pm = top_two(motion_.data(), n);
   clock.lap(&t_on);
   if (obs) {
@@ -339,6 +356,7 @@ void HeunIntegrator::step(StepObserver* obs) {
 
   const double strain_pred = strain_ + gdot * dt;
   if (nl_.bound_reached(pm.m1, pm.m2, strain_pred)) {
+    predicted_displacements();
     check_finite_for_build(pred_, pdnx_, pdny_, 2);
     if (p_.reorder != IntegratorParams::Reorder::Off) reorder(pred_);
     nl_.build(pred_, strain_pred);
@@ -357,7 +375,7 @@ void HeunIntegrator::step(StepObserver* obs) {
   // Corrector. A finite predictor can only give non-finite stage-2 rates through the force law
   // itself; the run stops here (the state is then already part-updated), naming the particle.
   const NeighborList::Reference& ref2 = nl_.reference();
-  flags = stage2(n, 0.5 * dt, gdot, pred_.box, pred_.y.data(), pred_.ux.data(), pred_.uy.data(),
+  flags = stage2(n, 0.5 * dt, gdot, pred_.box.L, pred_.y.data(), pred_.ux.data(), pred_.uy.data(),
                  cfg_.A.data(), k1_.vx.data(), k1_.vy.data(), k1_.w.data(), f1_.fx.data(),
                  f1_.fy.data(), f2_.fx.data(), f2_.fy.data(), f2_.tau.data(), mob_.inv_area.data(),
                  mob_.inv_inertia_area.data(), mob_.anisotropy.data(), ref2.ux.data(),
@@ -366,12 +384,18 @@ void HeunIntegrator::step(StepObserver* obs) {
                  new_uy_.data(), motion_.data());
   if (flags & kBad) {
     compute_rates(pred_, f2_, mob_, gdot, k2_);
+    // The predictor's displacements were finite (stage 1 checks them): named by the predictor's
+    // state or its rates.
+    std::fill(pdnx_.begin(), pdnx_.end(), 0.0);
+    std::fill(pdny_.begin(), pdny_.end(), 0.0);
     nonfinite_error(pred_, pdnx_, pdny_, k2_, 2);
   }
   if (flags & kBigAngle)
     fix_big_angles(n, cfg_.ux.data(), cfg_.uy.data(), angle_.data(), dnx_.data(), dny_.data(),
                    cfg_.A.data(), ref2.ux.data(), ref2.uy.data(), new_ux_.data(), new_uy_.data(),
                    motion_.data());
+  if (flags & kOut)
+    for (std::size_t i = 0; i < n; ++i) pred_.box.wrap(cfg_.x[i], cfg_.y[i]);
   next_motion_ = top_two(motion_.data(), n);
   have_motion_ = true;
   cfg_.ux.swap(new_ux_);

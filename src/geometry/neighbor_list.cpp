@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "sphero/core/error.hpp"
 #include "sphero/geometry/spine_geometry.hpp"
@@ -135,18 +136,23 @@ void NeighborList::build_pairs(const Configuration& c) {
 }
 
 TopTwo top_two(const double* m, std::size_t n) {
-  // Eight lanes, each with its own two largest; merged at the end. Per lane, with m the new value:
-  // m1' = max(m1, m), m2' = max(m2, min(m1, m)) is the branchy update written with min and max.
-  constexpr std::size_t kLanes = 8;
-  double a1[kLanes] = {}, a2[kLanes] = {};
+  // Eight lanes (a GCC/Clang vector type: one AVX-512 register, or what the target has), each
+  // with its own two largest, merged at the end. Per lane, with v the new value,
+  // m1' = max(m1, v), m2' = max(m2, min(m1, v)) is the branchy update written with selects.
+  typedef double Lanes __attribute__((vector_size(64)));
+  constexpr std::size_t kLanes = sizeof(Lanes) / sizeof(double);
+  const Lanes inf = {INFINITY, INFINITY, INFINITY, INFINITY,
+                     INFINITY, INFINITY, INFINITY, INFINITY};
+  Lanes a1 = {}, a2 = {};
   const std::size_t body = n - n % kLanes;
-  for (std::size_t i = 0; i < body; i += kLanes)
-    for (std::size_t k = 0; k < kLanes; ++k) {
-      const double v = m[i + k] == m[i + k] ? m[i + k] : INFINITY;
-      const double lo = a1[k] < v ? a1[k] : v;
-      a1[k] = a1[k] < v ? v : a1[k];
-      a2[k] = a2[k] < lo ? lo : a2[k];
-    }
+  for (std::size_t i = 0; i < body; i += kLanes) {
+    Lanes v;
+    std::memcpy(&v, m + i, sizeof v);
+    v = v == v ? v : inf;
+    const Lanes lo = a1 < v ? a1 : v;
+    a1 = a1 < v ? v : a1;
+    a2 = a2 < lo ? lo : a2;
+  }
   TopTwo t;
   auto add = [&t](double v) {
     v = v == v ? v : INFINITY;

@@ -193,7 +193,7 @@ TEST_F(Session, OtherModelOptionsAndUnwritableFoldersAreRefusedBeforeAnyWork) {
 }
 
 // A saved state that cannot be stepped (a non-finite coordinate) fails the task with the error
-// of the integrator; the checkpoint stays as it was.
+// of the integrator, naming the particle by its label; the checkpoint stays as it was.
 TEST_F(Session, AStateThatCannotBeSteppedFailsTheTaskAndKeepsTheCheckpoint) {
   StopAt stop(1000);
   ASSERT_EQ(run("split", stop.check(), &stop).status, SessionStatus::Interrupted);
@@ -206,7 +206,9 @@ TEST_F(Session, AStateThatCannotBeSteppedFailsTheTaskAndKeepsTheCheckpoint) {
   ASSERT_EQ(r.status, SessionStatus::Failed) << r.message;
   EXPECT_TRUE(contains(r.message, "run stopped: ")) << r.message;
   EXPECT_TRUE(contains(r.message, "non-finite")) << r.message;
-  EXPECT_TRUE(contains(r.message, "17")) << r.message;
+  // Internal index 17 of the state is the user's particle order[17], and named so.
+  EXPECT_TRUE(contains(r.message, "particle " + std::to_string(ck.state.dyn.order[17]) + " "))
+      << r.message;
   EXPECT_EQ(slurp(chk), saved);
   EXPECT_FALSE(fs::exists(file("split.h5")));
 }

@@ -1,6 +1,7 @@
 // The particle order (geometry/particle_order.hpp) and the integrator's reordering:
 // (a) cell_order is a stable sort by row-major cell; gather and in_user_labels undo each other;
-// (b) the branch-free wrap and the two largest motions give the bits of their plain forms;
+// (b) wrapping leaves points inside the box as they are; the two largest motions are exact; the
+//     fused step's list decisions and large rotations equal the plain ones;
 // (c) reordering is invisible in the user's labels: the same particles (shapes) under the same
 //     labels, on the trajectory of a run that never reorders (to rounding), and the start itself
 //     bit for bit before the first step;
@@ -108,34 +109,40 @@ TEST(CellOrder, GatherAndUserLabelsUndoEachOther) {
 
 // --- (b) ---------------------------------------------------------------------------------------
 
-TEST(BoxWrap, BranchFreeWrapGivesTheBitsOfWrap) {
+// The integrator wraps only the positions outside 0 < x < L, -L/2 <= y < L/2: wrap must leave
+// every point inside as it is, bit for bit, up to the edges.
+TEST(BoxWrap, PointsInsideAreLeftAsTheyAre) {
   std::mt19937_64 rng(9);
-  std::uniform_real_distribution<double> u(-2.6, 2.6);
+  std::uniform_real_distribution<double> u(0, 1);
   long long n = 0;
-  for (const double gamma : {0.0, 0.3, -0.41, 0.5}) {
-    Box b;
-    b.L = 17.3;
-    b.gamma = gamma;
-    const double L = b.L, h = 0.5 * L;
-    std::vector<std::pair<double, double>> pts = {
-        {0, h},           {0, -h},
-        {L, 0},           {-0.0, 0},
-        {L, h},           {std::nextafter(L, 0.0), std::nextafter(h, 0.0)},
-        {-1e-300, -h},    {std::nextafter(0.0, -1.0), std::nextafter(-h, 0.0)},
-        {3 * L, 2.5 * L}, {-L, std::nextafter(h, 1e9)}};
-    for (int k = 0; k < 20000; ++k) pts.push_back({u(rng) * L, u(rng) * L});
-    for (int k = 0; k < 2000; ++k)
-      pts.push_back({u(rng) * L, (u(rng) > 0 ? h : -h) + u(rng) * 1e-14});
-    for (const auto& [x0, y0] : pts) {
-      double x = x0, y = y0, xs = x0, ys = y0;
-      b.wrap(x, y);
-      b.wrap_select(xs, ys);
-      ASSERT_TRUE(same_bits(std::vector<double>{x, y}, std::vector<double>{xs, ys}))
-          << x0 << " " << y0 << " gamma " << gamma;
-      ++n;
+  for (const double L : {17.3, 3.0, 1.0 / 3.0, 250.0}) {
+    for (const double gamma : {0.0, 0.3, -0.41, 0.5}) {
+      Box b;
+      b.L = L;
+      b.gamma = gamma;
+      const double h = 0.5 * L;
+      std::vector<std::pair<double, double>> pts = {
+          {std::nextafter(0.0, 1.0), -h},
+          {std::nextafter(L, 0.0), std::nextafter(h, 0.0)},
+          {1e-300, 0.0},
+          {std::nextafter(L, 0.0), -h}};
+      for (int k = 0; k < 20000; ++k) pts.push_back({u(rng) * L, (u(rng) - 0.5) * L});
+      for (int k = 0; k < 100; ++k) {
+        double x = std::nextafter(L, 0.0), y = std::nextafter(h, 0.0);
+        for (int j = 0; j < k; ++j) x = std::nextafter(x, 0.0), y = std::nextafter(y, 0.0);
+        pts.push_back({x, y});
+      }
+      for (const auto& [x0, y0] : pts) {
+        if (!(x0 > 0 && x0 < L && y0 >= -h && y0 < h)) continue;
+        double x = x0, y = y0;
+        b.wrap(x, y);
+        ASSERT_TRUE(same_bits(std::vector<double>{x, y}, std::vector<double>{x0, y0}))
+            << x0 << " " << y0 << " L " << L << " gamma " << gamma;
+        ++n;
+      }
     }
   }
-  EXPECT_GT(n, 80000);
+  EXPECT_GT(n, 300000);
 }
 
 TEST(TopTwo, AreTheTwoLargestWithNaNAsInfinite) {
@@ -154,6 +161,45 @@ TEST(TopTwo, AreTheTwoLargestWithNaNAsInfinite) {
       EXPECT_EQ(t.m2, n > 1 ? std::max(s[1], 0.0) : 0.0) << n;
     }
   }
+}
+
+// Steps whose rotation angle is beyond the polynomial's range (|dt dtheta/dt| >= 0.05: the host
+// spin alone at gdot = 10 gives up to 0.1) are redone with sin/cos, and the list bound's motions
+// with them: the spine stays the unit vector of theta, and the list bound matches the list's own.
+TEST(FusedStep, LargeRotationsAreExactAndTheirMotionsCount) {
+  Configuration c = dense(1.0, 0.05, 200, 12);  // dilute: shear this fast crosses dense rods
+  IntegratorParams p;
+  p.gdot = 5;
+  p.dt = 0.02;
+  HeunIntegrator h(p, c);
+  long long at_stage1 = 0;
+  h.set_stage_hook([&](const Configuration&, const NeighborList& nl, int stage) {
+    if (stage == 1) at_stage1 = nl.builds();
+  });
+  long long big = 0, first_stage_builds = 0;
+  for (int s = 0; s < 80; ++s) {  // strain 8: later, rods pushed this hard cross
+    const Configuration before = h.configuration();
+    const Configuration before_u = h.user_configuration();
+    // The integrator's decision at the next first stage (from its fused loops) against the
+    // list's plain bound on the same state.
+    const DynamicState st = h.state();
+    const bool plain = h.neighbor_list().needs_rebuild(before, st.dnx, st.dny, h.strain());
+    const long long b = h.list_builds();
+    h.step();
+    EXPECT_EQ(at_stage1 > b, plain) << "step " << s;
+    first_stage_builds += plain;
+    const Configuration& f = h.configuration();
+    for (std::size_t k = 0; k < f.size(); ++k) {
+      ASSERT_NEAR(f.ux[k], std::cos(f.theta[k]), 1e-11) << k;
+      ASSERT_NEAR(f.uy[k], std::sin(f.theta[k]), 1e-11) << k;
+    }
+    const Configuration after_u = h.user_configuration();
+    for (std::size_t i = 0; i < f.size(); ++i)
+      big += std::abs(after_u.theta[i] - before_u.theta[i]) >= 0.05;
+  }
+  std::cout << big << " rotations beyond the polynomial, " << first_stage_builds
+            << " first-stage builds\n";
+  EXPECT_GT(big, 1000);
 }
 
 // --- (c) ---------------------------------------------------------------------------------------

@@ -94,6 +94,7 @@ class HeunIntegrator {
  private:
   void init_workspace();
   void reorder(const Configuration& by);
+  void predicted_displacements();
   void check_finite_for_build(const Configuration& c, const std::vector<double>& dnx,
                               const std::vector<double>& dny, int stage) const;
   void check_forces(const ForceResult& f, int stage) const;

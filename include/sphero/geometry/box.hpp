@@ -33,22 +33,6 @@ struct Box {
     if (x >= L) x -= L;
   }
 
-  // wrap() without branches, the same bits (loops over particles vectorise): every branch of
-  // wrap() becomes a select, and its untaken branches here subtract exact zeros.
-  void wrap_select(double& x, double& y) const {
-    const double half = 0.5 * L;
-    const bool out = (y >= half) | (y < -half);
-    const double k = out ? std::floor((y + half) / L) : 0.0;
-    double yy = y - k * L;
-    double xx = x - k * gamma * L;
-    const bool edge = yy >= half;
-    yy = edge ? yy - L : yy;
-    xx = edge ? xx - gamma * L : xx;
-    xx -= L * std::floor(xx / L);
-    xx = xx >= L ? xx - L : xx;
-    x = xx, y = yy;
-  }
-
   // Advance the strain coordinate by dgamma, keeping it in (-1/2, 1/2].
   void advance_strain(double dgamma) {
     gamma += dgamma;
