@@ -52,8 +52,9 @@ constexpr char kUsage[] =
     "every 100 steps.\n"
     "  --steps S        timed steps per case at N <= 1024 (default 20000; S 1024/N above, at\n"
     "                   least 200; the reference kernel runs a quarter of them)\n"
-    "  --warmup W       steps after the start-up relaxation before timing (default 5000; scaled\n"
-    "                   like S, at least 200)\n"
+    "  --warmup W       steps after the start-up relaxation before timing, at every N (default\n"
+    "                   5000: right after the relaxation particles move fast, and the largest\n"
+    "                   motion of many particles rebuilds the list often)\n"
     "  --N N,...        particles, one or more (default 1024), e.g. 256,1024,4096,16384,65536\n"
     "  --case alpha:phi a case to run, repeatable (default 0:0.84 0.01:0.845 1:0.88 4:0.905)\n"
     "\n"
@@ -135,6 +136,10 @@ void run_case(const Case& c, std::size_t N, long long steps, long long warmup) {
   rp.kernel = KernelKind::Reference;
   HeunIntegrator ref(rp, fast.state());
   const long long b0 = fast.list_builds(), r0 = fast.reorders();
+  // The parts of the same steps (the integrator's clock reads cost about 0.2 ns per
+  // particle-step at N = 1024, less above).
+  StepTimes times;
+  fast.set_step_times(&times);
   const double tf = time_steps(fast, steps);
   const long long rebuilds = fast.list_builds() - b0, reorders = fast.reorders() - r0;
   StepTimes ref_times;
@@ -144,13 +149,10 @@ void run_case(const Case& c, std::size_t N, long long steps, long long warmup) {
   // The same steps again with the full sampler every 100 steps (stress, contacts, histograms),
   // timed in pairs of 100-step chunks with and without it: the two runs go through the same
   // states (measuring does not change the trajectory), and a slow spell of a shared machine
-  // hits both alike. The unmeasured run also gives the parts of a step (its clock reads cost
-  // about 0.2 ns per particle-step at N = 1024, so the headline figure comes from the run above).
+  // hits both alike.
   HeunIntegrator measured(ip, fast.state());
   Sampler sampler(measured.mobility(), ip.gdot, c.alpha, ContactMeasurementOptions{});
   HeunIntegrator unmeasured(ip, fast.state());
-  StepTimes times;
-  unmeasured.set_step_times(&times);
   double tu = 0, tm = 0;
   for (long long done = 0; done < steps; done += 100) {
     tu += time_steps(unmeasured, 100);
@@ -212,8 +214,8 @@ int main(int argc, char** argv) {
   if (cases.empty()) cases = {{0.0, 0.84}, {0.01, 0.845}, {1.0, 0.88}, {4.0, 0.905}};
 
   std::printf(
-      "# dt = 0.02, gdot = 1e-4; %lld timed steps after %lld warm-up steps at N <= 1024, "
-      "scaled by 1024/N above (at least 200)\n"
+      "# dt = 0.02, gdot = 1e-4; %lld timed steps at N <= 1024, scaled by 1024/N above (at "
+      "least 200), after %lld warm-up steps\n"
       "# ns per particle-step: whole step; force evaluations 1 and 2, the O(N) rest (rates,\n"
       "# predictor, corrector, rotation, wrap, list bound) and list builds with reorders; the\n"
       "# reference kernel's whole step, the speed-up of the step and of the force evaluations\n",
@@ -224,8 +226,7 @@ int main(int argc, char** argv) {
   for (const std::size_t N : sizes) {
     const double scale = N > 1024 ? 1024.0 / double(N) : 1.0;
     const long long s = std::max(200LL, std::llround(double(steps) * scale));
-    const long long w = std::max(200LL, std::llround(double(warmup) * scale));
-    for (const Case& c : cases) run_case(c, N, s, w);
+    for (const Case& c : cases) run_case(c, N, s, warmup);
   }
   return 0;
 }
