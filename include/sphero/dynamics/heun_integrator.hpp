@@ -51,7 +51,8 @@ struct StepTimes {
   long long steps = 0;
 };
 
-// Sees the configuration a step starts from, with the forces and rates that step uses.
+// Sees the configuration a step starts from, with the forces and rates that step uses, in the
+// integrator's internal order (a measurement must not depend on labels; tested).
 class StepObserver {
  public:
   virtual ~StepObserver() = default;
