@@ -161,30 +161,29 @@ Handle select_rows(const Checker& ck, hid_t ds, const Column& c, std::size_t fir
   return space;
 }
 
-void write_rows(const Checker& ck, hid_t ds, const Column& c, std::size_t first, std::size_t count,
-                const void* data) {
+// One row range of a column between memory and the file; `write` picks the direction.
+void transfer_rows(const Checker& ck, hid_t ds, const Column& c, std::size_t first,
+                   std::size_t count, void* data, bool write) {
   Handle fs = select_rows(ck, ds, c, first, count);
   const hsize_t n[2] = {count, c.width};
   Handle ms(ck(H5Screate_simple(c.width > 1 ? 2 : 1, n, nullptr), "create a dataspace"), H5Sclose);
-  if (c.kind == Kind::Str) {
-    Handle t = string_type(ck, c.strlen);
+  Handle str_type = c.kind == Kind::Str ? string_type(ck, c.strlen) : Handle(-1, H5Tclose);
+  const hid_t t = c.kind == Kind::Str ? hid_t(str_type) : native(c.kind);
+  if (write)
     ck(H5Dwrite(ds, t, ms, fs, H5P_DEFAULT, data), "write " + c.path);
-  } else {
-    ck(H5Dwrite(ds, native(c.kind), ms, fs, H5P_DEFAULT, data), "write " + c.path);
-  }
+  else
+    ck(H5Dread(ds, t, ms, fs, H5P_DEFAULT, data), "read " + c.path);
+}
+
+void write_rows(const Checker& ck, hid_t ds, const Column& c, std::size_t first, std::size_t count,
+                const void* data) {
+  // H5Dwrite takes a const buffer; the cast only shares the code path with reading.
+  transfer_rows(ck, ds, c, first, count, const_cast<void*>(data), true);
 }
 
 void read_rows(const Checker& ck, hid_t ds, const Column& c, std::size_t first, std::size_t count,
                void* data) {
-  Handle fs = select_rows(ck, ds, c, first, count);
-  const hsize_t n[2] = {count, c.width};
-  Handle ms(ck(H5Screate_simple(c.width > 1 ? 2 : 1, n, nullptr), "create a dataspace"), H5Sclose);
-  if (c.kind == Kind::Str) {
-    Handle t = string_type(ck, c.strlen);
-    ck(H5Dread(ds, t, ms, fs, H5P_DEFAULT, data), "read " + c.path);
-  } else {
-    ck(H5Dread(ds, native(c.kind), ms, fs, H5P_DEFAULT, data), "read " + c.path);
-  }
+  transfer_rows(ck, ds, c, first, count, data, false);
 }
 
 std::size_t element_size(const Column& c) {
