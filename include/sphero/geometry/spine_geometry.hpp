@@ -1,7 +1,8 @@
 #pragma once
 // Shortest distance between two spines (segments) in 2D, with closest points, the crossing
-// test, and the overlap stretch used by the side-to-side rule. Reference (scalar, branchy)
-// implementation; the fast force kernel re-derives the same formulas branch-free.
+// test, and the overlap stretch used by the side-to-side rule: the scalar, branchy form that the
+// neighbour list and the geometry tests use; the forces and contacts use the branch-free
+// include/sphero/forces/pair_law.hpp (tests compare the two).
 //
 // Conventions: spine i is r_i + s u_i, s in [-A_i, A_i]; spine j is r_j + t u_j. Everything is
 // relative to r_j (already the nearest image): d = r_i - r_j.
