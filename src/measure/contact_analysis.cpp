@@ -5,6 +5,7 @@
 #include <limits>
 #include <string>
 
+#include "sphero/core/atan2.hpp"
 #include "sphero/core/error.hpp"
 #include "sphero/forces/pair_lanes.hpp"
 #include "sphero/geometry/shape.hpp"
@@ -23,46 +24,92 @@ void ContactAnalysisOptions::validate() const {
     throw Error("contact analysis: side_weight must be 1 or 2, got " + std::to_string(side_weight));
 }
 
+namespace {
+
+// One contact end, without branches: contact_end calls it once, the contact analysis' blocks in
+// a loop over lanes that vectorises (atan2_poly instead of libm's atan2, which was a quarter of
+// a sample), so every path gets the same bits. side: +-1 by the sign of (S - r).e_perp; flat:
+// 1 when the end lies on that flat side.
+struct EndLane {
+  double arc, arc_lo, arc_hi, sa, sb, side, flat;
+};
+
+inline EndLane end_lane(double sp, double ox, double oy, double ux, double uy, double R, double A,
+                        bool side_to_side, bool on_flat, double st_lo, double st_hi) {
+  using pair_law::clamp;
+  const double oa = ox * ux + oy * uy;   // offset S - P along e = u
+  const double ob = -ox * uy + oy * ux;  // and along e_perp = (-uy, ux)
+  const double sa = sp + oa, sb = ob;
+  const double alpha = R > 0 ? A / R : 0.0, c0 = kHalfPi + alpha, H = kPi + 2 * alpha;
+  const double side = ob >= 0 ? 1.0 : -1.0;
+  // Upper side (x, R): lambda = pi/2 + alpha - x/R; the lower side folds onto the upper at -x.
+  const double flat_arc = clamp(c0 - side * sp / R, kHalfPi, kHalfPi + 2 * alpha);
+  // On a cap: fold the lower half onto the upper (point reflection: the other end, -o).
+  const bool fold = (sb < 0) | ((sb == 0) & (sa < 0));
+  const double s = fold ? -sp : sp, fa = fold ? -oa : oa, fb = fold ? -ob : ob;
+  const double phi = atan2_poly(fb, fa);  // angle about the cap centre, [0, pi] after folding
+  const double right = kHalfPi < phi ? kHalfPi : phi;               // min(phi, pi/2)
+  const double left = (phi < kHalfPi ? kHalfPi : phi) + 2 * alpha;  // max(phi, pi/2) + 2 alpha
+  const double lam = A > 0 ? (s > 0 ? right : left) : phi;          // disk: lambda = vartheta
+  const double cap_arc = (lam > 0) & (lam < H) ? lam : 0.0;
+  const double arc = on_flat ? flat_arc : cap_arc;
+  // Side-to-side: spread over the stretch of the flat side facing the other particle.
+  const bool empty = !(st_lo < st_hi);
+  const double lo = empty ? clamp(sp, -A, A) : st_lo, hi = empty ? lo : st_hi;
+  const double arc_lo = side > 0 ? c0 - hi / R : c0 + lo / R;
+  const double arc_hi = side > 0 ? c0 - lo / R : c0 + hi / R;
+  return {arc,  side_to_side ? arc_lo : arc,         side_to_side ? arc_hi : arc, sa, sb,
+          side, (on_flat | side_to_side) ? 1.0 : 0.0};
+}
+
+ContactEnd to_end(const EndLane& l) {
+  ContactEnd e;
+  e.arc = l.arc;
+  e.arc_lo = l.arc_lo;
+  e.arc_hi = l.arc_hi;
+  e.sa = l.sa;
+  e.sb = l.sb;
+  e.flat_side = l.flat != 0.0 ? int(l.side) : 0;
+  return e;
+}
+
+// Both contact ends of a block's lanes (0: on i, 1: on j), from the classified lanes.
+struct EndLanesOut {
+  alignas(64) double arc[2][kPairLanes], arc_lo[2][kPairLanes], arc_hi[2][kPairLanes];
+  alignas(64) double sa[2][kPairLanes], sb[2][kPairLanes], side[2][kPairLanes];
+  alignas(64) double flat[2][kPairLanes];
+  EndLane at(int p, int k) const {
+    return {arc[p][k], arc_lo[p][k], arc_hi[p][k], sa[p][k], sb[p][k], side[p][k], flat[p][k]};
+  }
+  void set(int p, int k, const EndLane& e) {
+    arc[p][k] = e.arc, arc_lo[p][k] = e.arc_lo, arc_hi[p][k] = e.arc_hi;
+    sa[p][k] = e.sa, sb[p][k] = e.sb, side[p][k] = e.side, flat[p][k] = e.flat;
+  }
+};
+
+// Restrict pointers: the loop then vectorises without a run-time alias check.
+void end_lanes(const PairLanesIn* __restrict in, const ContactLanesOut* __restrict lanes,
+               EndLanesOut* __restrict out) {
+  const PairLanesIn& l = *in;
+  const ContactLanesOut& c = *lanes;
+  EndLanesOut& o = *out;
+  for (int k = 0; k < kPairLanes; ++k) {
+    const bool ss = c.type[k] == 2.0;
+    const double nx = c.nx[k], ny = c.ny[k], sk = c.s[k], tk = c.t[k];
+    o.set(0, k,
+          end_lane(sk, -l.Ri[k] * nx, -l.Ri[k] * ny, l.uxi[k], l.uyi[k], l.Ri[k], l.Ai[k], ss,
+                   std::abs(sk) < l.Ai[k], c.lo_i[k], c.hi_i[k]));
+    o.set(1, k,
+          end_lane(tk, l.Rj[k] * nx, l.Rj[k] * ny, l.uxj[k], l.uyj[k], l.Rj[k], l.Aj[k], ss,
+                   std::abs(tk) < l.Aj[k], c.lo_j[k], c.hi_j[k]));
+  }
+}
+
+}  // namespace
+
 ContactEnd contact_end(double sp, double ox, double oy, double ux, double uy, double R, double A,
                        bool side_to_side, bool on_flat, const Stretch& stretch) {
-  ContactEnd e;
-  double oa = ox * ux + oy * uy;   // offset S - P along e = u
-  double ob = -ox * uy + oy * ux;  // and along e_perp = (-uy, ux)
-  const double sa = sp + oa, sb = ob;
-  e.sa = sa;
-  e.sb = sb;
-
-  const double alpha = R > 0 ? A / R : 0.0, c0 = kHalfPi + alpha, H = kPi + 2 * alpha;
-  const int side = ob >= 0 ? 1 : -1;
-  if (on_flat) {
-    // Upper side (x, R): lambda = pi/2 + alpha - x/R; the lower side folds onto the upper at -x.
-    e.arc = std::clamp(c0 - side * sp / R, kHalfPi, kHalfPi + 2 * alpha);
-  } else {
-    // On a cap: fold the lower half onto the upper (point reflection: the other end, -o).
-    double s = sp;
-    if (sb < 0 || (sb == 0 && sa < 0)) s = -s, oa = -oa, ob = -ob;
-    const double phi = std::atan2(ob, oa);  // angle about the cap centre, [0, pi] after folding
-    double lam;
-    if (!(A > 0)) {
-      lam = phi;  // disk: lambda = vartheta
-    } else if (s > 0) {
-      lam = std::min(phi, kHalfPi);
-    } else {
-      lam = std::max(phi, kHalfPi) + 2 * alpha;
-    }
-    e.arc = (lam > 0 && lam < H) ? lam : 0.0;
-  }
-  e.arc_lo = e.arc_hi = e.arc;
-  if (on_flat) e.flat_side = side;
-  if (side_to_side) {
-    // Spread over the stretch of the flat side facing the other particle.
-    e.flat_side = side;
-    const double lo = stretch.empty() ? std::clamp(sp, -A, A) : stretch.lo;
-    const double hi = stretch.empty() ? lo : stretch.hi;
-    e.arc_lo = side > 0 ? c0 - hi / R : c0 + lo / R;
-    e.arc_hi = side > 0 ? c0 - lo / R : c0 + hi / R;
-  }
-  return e;
+  return to_end(end_lane(sp, ox, oy, ux, uy, R, A, side_to_side, on_flat, stretch.lo, stretch.hi));
 }
 
 double ContactEnd::vartheta() const {
@@ -150,11 +197,12 @@ void analyze_contacts(const Configuration& c, const std::vector<std::int32_t>& f
   s.wide_side_to_side = 0;
   s.types_defined = n > 0;
   for (std::size_t p = 0; p < n; ++p) s.types_defined = s.types_defined && c.A[p] > 0;
-  // The pair law and its classification in blocks (they vectorise); the midpoint rule through
-  // evaluate_contact and the contact ends pair by pair (the same functions: the same bits).
+  // The pair law, its classification and the contact ends in blocks (they vectorise); the
+  // midpoint rule through evaluate_contact and contact_end (the same functions: the same bits).
   const ImageFrame frame(c.box);
   PairLanesIn in;
   ContactLanesOut out;
+  EndLanesOut ends;
   for (std::size_t b = 0; b < npairs; b += kPairLanes) {
     const int m = int(std::min<std::size_t>(kPairLanes, npairs - b));
     for (int k = 0; k < kPairLanes; ++k) {
@@ -167,6 +215,7 @@ void analyze_contacts(const Configuration& c, const std::vector<std::int32_t>& f
       in.Aj[k] = c.A[j], in.Rj[k] = c.R[j];
     }
     classify_lanes(&in, &out, frame);
+    end_lanes(&in, &out, &ends);
     for (int k = 0; k < m; ++k) {
       if (out.status[k] == kContactApart) continue;
       const std::size_t i = std::size_t(first[b + k]), j = std::size_t(second[b + k]);
@@ -180,12 +229,8 @@ void analyze_contacts(const Configuration& c, const std::vector<std::int32_t>& f
       r.j = std::int32_t(j);
       r.type = ContactType(int(out.type[k]));
       r.force = out.force[k];
-      const bool ss = r.type == ContactType::SideToSide;
-      const double sk = out.s[k], tk = out.t[k], nx = out.nx[k], ny = out.ny[k];
-      r.at_i = contact_end(sk, -c.R[i] * nx, -c.R[i] * ny, c.ux[i], c.uy[i], c.R[i], c.A[i], ss,
-                           std::abs(sk) < c.A[i], {out.lo_i[k], out.hi_i[k], 0.0, 0.0});
-      r.at_j = contact_end(tk, c.R[j] * nx, c.R[j] * ny, c.ux[j], c.uy[j], c.R[j], c.A[j], ss,
-                           std::abs(tk) < c.A[j], {out.lo_j[k], out.hi_j[k], 0.0, 0.0});
+      r.at_i = to_end(ends.at(0, k));
+      r.at_j = to_end(ends.at(1, k));
       ++s.by_type[std::size_t(r.type)];
       s.wide_side_to_side += out.wide[k] != 0.0;
     }

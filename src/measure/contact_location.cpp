@@ -6,6 +6,7 @@
 #include <cstring>
 #include <limits>
 
+#include "sphero/core/atan2.hpp"
 #include "sphero/core/error.hpp"
 #include "sphero/geometry/shape.hpp"
 #include "sphero/stats/jackknife.hpp"
@@ -43,7 +44,7 @@ std::complex<double> exp2i_of_arc(double l, double alpha) {
 // Both are free of cancellation: (b - i)/(a - i) = (1 + ab + i (b - a))/(1 + a^2) has its
 // argument in (0, pi) and modulus squared (1 + b^2)/(1 + a^2), so
 // log = atanh((b - a)(b + a)/(2 + a^2 + b^2)) + i atan2(b - a, 1 + ab) (the atanh argument is
-// exact to rounding however short the stretch), and
+// exact to rounding however short the stretch; atan2_poly, as the contact ends), and
 // w_b^n - w_a^n = -(b - a) w_a w_b S_n with S_n = sum_{p<n} w_b^p w_a^(n-1-p), so the length
 // divides out exactly and short stretches need no special treatment:
 //   D_2 / (b - a) = w_a w_b,  D_3 / (b - a) = w_a w_b (w_a + w_b) / 2.
@@ -57,7 +58,7 @@ inline FlatOrders flat_orders(double a, double b) {
   const double wabr = war * wbr - wai * wbi, wabi = war * wbi + wai * wbr;
   // The terms without their C(k, j): (2i) D_1/len, (2i)^2 D_2/len, (2i)^3 D_3/len.
   const double half_log = std::atanh((b - a) * (b + a) / (2 + a * a + b * b));
-  const double d1r = half_log * il, d1i = std::atan2(len, 1 + a * b) * il;
+  const double d1r = half_log * il, d1i = atan2_poly(len, 1 + a * b) * il;
   const double t1r = -2 * d1i, t1i = 2 * d1r;
   const double t2r = -4 * wabr, t2i = -4 * wabi;
   const double sr = war + wbr, si = wai + wbi;

@@ -5,6 +5,7 @@
 #include <complex>
 #include <limits>
 
+#include "sphero/core/atan2.hpp"
 #include "sphero/core/error.hpp"
 #include "sphero/geometry/shape.hpp"
 #include "sphero/stats/jackknife.hpp"
@@ -30,6 +31,11 @@ double fold_half(double t) {
 double director(std::complex<double> z) {
   if (z == 0.0) return kNaN;
   return fold_half(0.5 * std::arg(z));
+}
+
+void angles(const double* __restrict ux, const double* __restrict uy, double* __restrict theta,
+            std::size_t n) {
+  for (std::size_t k = 0; k < n; ++k) theta[k] = atan2_poly(uy[k], ux[k]);
 }
 
 int checked_bins(int bins) {
@@ -77,7 +83,7 @@ void OrientationHistogram::add_unit(double c2, double s2, double theta) {
 
 void OrientationHistogram::add(double ux, double uy) {
   const double q = ux * ux + uy * uy;
-  add_unit((ux * ux - uy * uy) / q, 2 * ux * uy / q, std::atan2(uy, ux));  // theta for the bin
+  add_unit((ux * ux - uy * uy) / q, 2 * ux * uy / q, atan2_poly(uy, ux));  // theta for the bin
 }
 
 void OrientationHistogram::add_angle(double theta) {
@@ -86,7 +92,18 @@ void OrientationHistogram::add_angle(double theta) {
 
 void OrientationHistogram::add_sample(long long sample, const Configuration& c) {
   begin_sample(sample);
-  for (std::size_t i = 0; i < c.size(); ++i) add(c.ux[i], c.uy[i]);
+  // The angles of a chunk in a loop that vectorises (atan2_poly, as add), then binned.
+  constexpr std::size_t kChunk = 64;
+  double theta[kChunk];
+  const std::size_t n = c.size();
+  for (std::size_t b = 0; b < n; b += kChunk) {
+    const std::size_t m = std::min(kChunk, n - b);
+    angles(c.ux.data() + b, c.uy.data() + b, theta, m);
+    for (std::size_t k = 0; k < m; ++k) {
+      const double ux = c.ux[b + k], uy = c.uy[b + k], q = ux * ux + uy * uy;
+      add_unit((ux * ux - uy * uy) / q, 2 * ux * uy / q, theta[k]);
+    }
+  }
 }
 
 // [P_0 .. P_{nb-1}, S2, theta2] from summed (or averaged) row entries; theta2 unwrapped to within
