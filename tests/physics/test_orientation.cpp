@@ -4,7 +4,10 @@
 #include <vector>
 
 #include "rng.hpp"
+#include "same_bits.hpp"
+#include "sphero/core/array_map.hpp"
 #include "sphero/core/error.hpp"
+#include "sphero/geometry/configuration.hpp"
 #include "sphero/geometry/shape.hpp"
 #include "sphero/measure/orientation.hpp"
 
@@ -119,6 +122,34 @@ TEST(Orientation, UnitVectorsAndAnglesAgree) {
   EXPECT_EQ(ra.P, rb.P);
   EXPECT_NEAR(ra.S2, rb.S2, 1e-14);
   EXPECT_NEAR(ra.theta2, rb.theta2, 1e-13);
+}
+
+TEST(Orientation, ASampleGivesTheBitsOfItsParticlesAddedOneByOne) {
+  // add_sample takes the angles in chunks (a loop that vectorises): a size that is not a
+  // multiple of the chunk, directions on the axes, diagonals and bin edges included.
+  const int bins = 90;
+  Configuration c;
+  c.resize(64 * 3 + 37);
+  test::Rng rng(11);
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const double t =
+        i % 5 == 0 ? -0.5 * kPi + kPi * double(rng.index(bins)) / bins : rng.uniform(-kPi, kPi);
+    c.ux[i] = std::cos(t), c.uy[i] = std::sin(t);
+    if (i % 7 == 0) c.ux[i] = double(int(rng.index(3)) - 1), c.uy[i] = i % 2 ? 1.0 : -1.0;
+    if (i % 11 == 0) c.ux[i] = i % 2 ? -1.0 : 1.0, c.uy[i] = i % 3 ? 0.0 : -0.0;
+  }
+  OrientationHistogram whole(bins, 2), single(bins, 2);
+  for (int s = 0; s < 3; ++s) {
+    whole.add_sample(s, c);
+    single.begin_sample(s);
+    for (std::size_t i = 0; i < c.size(); ++i) single.add(c.ux[i], c.uy[i]);
+  }
+  ArrayMap a, b;
+  whole.save(a, "");
+  single.save(b, "");
+  ASSERT_EQ(a.size(), b.size());
+  for (const auto& [key, value] : a) EXPECT_TRUE(test::same_bits(value, b.at(key))) << key;
+  EXPECT_EQ(whole.result().count, 3.0 * double(c.size()));
 }
 
 TEST(Orientation, SaveLoadIsExactAndRefusesAnotherBinning) {

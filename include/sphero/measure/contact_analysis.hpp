@@ -95,7 +95,8 @@ struct ContactSample {
 
 // Where contact `law` touches particle p: spine parameter sp of the force point, offset
 // o = S - P (lab frame), spine direction u, shape (R, A), the side-to-side stretch [lo, hi] of
-// p's spine (used when side_to_side) and whether the force point is strictly inside.
+// p's spine (used when side_to_side) and whether the force point is strictly inside. Branch-free
+// code that the blocks of analyze_contacts run too (the same bits on both paths).
 ContactEnd contact_end(double sp, double ox, double oy, double ux, double uy, double R, double A,
                        bool side_to_side, bool on_flat, const Stretch& stretch);
 
