@@ -252,11 +252,13 @@ void find_rattlers(ContactSample& s, int side_weight) {
   upper.assign(n, 0);
   lower.assign(n, 0);
   start.assign(n + 1, 0);
-  s.weighted_contacts_all = 0;
+  // Sums in locals: a member would be stored and reloaded at every contact (the stores may alias).
+  double all = 0;
   for (const ContactRecord& r : s.contacts) {
     ++start[std::size_t(r.i) + 1], ++start[std::size_t(r.j) + 1];
-    s.weighted_contacts_all += r.z_weight();
+    all += r.z_weight();
   }
+  s.weighted_contacts_all = all;
   for (std::size_t p = 0; p < n; ++p) start[p + 1] += start[p];
   adj.resize(2 * nc);
   fill.assign(start.begin(), start.end() - 1);
@@ -306,13 +308,14 @@ void find_rattlers(ContactSample& s, int side_weight) {
   }
   s.rounds = round;
   s.rattler.assign(n, 0);
-  s.num_rattlers = 0;
+  std::size_t rattlers = 0;
   for (std::size_t p = 0; p < n; ++p)
-    if (s.removal_round[p] != 0) s.rattler[p] = 1, ++s.num_rattlers;
-  s.weighted_contacts_kept = 0;
+    if (s.removal_round[p] != 0) s.rattler[p] = 1, ++rattlers;
+  s.num_rattlers = rattlers;
+  double kept = 0;
   for (const ContactRecord& r : s.contacts)
-    if (!s.rattler[std::size_t(r.i)] && !s.rattler[std::size_t(r.j)])
-      s.weighted_contacts_kept += r.z_weight();
+    if (!s.rattler[std::size_t(r.i)] && !s.rattler[std::size_t(r.j)]) kept += r.z_weight();
+  s.weighted_contacts_kept = kept;
 }
 
 }  // namespace sphero
