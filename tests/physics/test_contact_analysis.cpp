@@ -441,20 +441,9 @@ Configuration random_pair_configuration(test::Rng& rng, std::size_t pairs,
     if (kind < 0.05) {  // exactly parallel: the midpoint rule
       p.ujx = p.uix, p.ujy = p.uiy;
     } else if (kind < 0.10) {  // parallel to 1e-6 .. 1e-12, on both sides of the midpoint rule
-      const double a = std::pow(10.0, -rng.uniform(6, 12)) * (rng.chance(0.5) ? 1 : -1);
-      p.ujx = std::cos(a) * p.uix - std::sin(a) * p.uiy;
-      p.ujy = std::sin(a) * p.uix + std::cos(a) * p.uiy;
+      test::make_nearly_parallel(rng, p);
     } else if (kind < 0.25) {  // axis-aligned spines on a grid: ties, zeros, points on an axis
-      static const double axes[4][2] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
-      const std::size_t ai = rng.index(4), aj = rng.index(4);
-      p = {0.25 * double(int(rng.index(25)) - 12),
-           0.25 * double(int(rng.index(25)) - 12),
-           axes[ai][0],
-           axes[ai][1],
-           axes[aj][0],
-           axes[aj][1],
-           0.5 * double(rng.index(5)),
-           0.5 * double(rng.index(5))};
+      p = test::axis_grid_pair(rng);
     }
     const std::size_t i = 2 * k, j = 2 * k + 1;
     c.x[j] = rng.uniform(0, c.box.L), c.y[j] = rng.uniform(-0.5, 0.5) * c.box.L;

@@ -56,22 +56,11 @@ std::vector<Placed> random_pairs(test::Rng& rng, std::size_t n, double L, double
     if (kind < 0.05) {  // exactly parallel
       p.ujx = p.uix, p.ujy = p.uiy;
     } else if (kind < 0.12) {  // parallel to 1e-6 .. 1e-12: both sides of the midpoint rule
-      const double a = std::pow(10.0, -rng.uniform(6, 12)) * (rng.chance(0.5) ? 1 : -1);
-      p.ujx = std::cos(a) * p.uix - std::sin(a) * p.uiy;
-      p.ujy = std::sin(a) * p.uix + std::cos(a) * p.uiy;
+      test::make_nearly_parallel(rng, p);
     } else if (kind < 0.25) {  // within a few crossing tolerances of touching
       p = near_touching(rng);
     } else if (kind < 0.35) {  // axis-aligned on a grid: ties and zeros
-      static const double axes[4][2] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
-      const std::size_t ai = rng.index(4), aj = rng.index(4);
-      p = {0.25 * double(int(rng.index(25)) - 12),
-           0.25 * double(int(rng.index(25)) - 12),
-           axes[ai][0],
-           axes[ai][1],
-           axes[aj][0],
-           axes[aj][1],
-           0.5 * double(rng.index(5)),
-           0.5 * double(rng.index(5))};
+      p = test::axis_grid_pair(rng);
     }
     Placed q;
     q.p = p;

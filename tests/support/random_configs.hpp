@@ -279,4 +279,26 @@ inline void all_pairs(std::size_t n, std::vector<std::int32_t>& first,
       first.push_back(static_cast<std::int32_t>(i)), second.push_back(static_cast<std::int32_t>(j));
 }
 
+// Turns spine j parallel to spine i to within 1e-6 .. 1e-12 (either sign): both sides of the
+// near-parallel (midpoint) rule.
+inline void make_nearly_parallel(Rng& rng, SpinePair& p) {
+  const double a = std::pow(10.0, -rng.uniform(6, 12)) * (rng.chance(0.5) ? 1 : -1);
+  p.ujx = std::cos(a) * p.uix - std::sin(a) * p.uiy;
+  p.ujy = std::sin(a) * p.uix + std::cos(a) * p.uiy;
+}
+
+// Axis-aligned spines at a separation on a 0.25 grid, half-lengths on a 0.5 grid: ties, zeros,
+// points exactly on an axis.
+inline SpinePair axis_grid_pair(Rng& rng) {
+  static const double axes[4][2] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
+  const std::size_t ai = rng.index(4), aj = rng.index(4);
+  SpinePair p;
+  p.dx = 0.25 * double(int(rng.index(25)) - 12);
+  p.dy = 0.25 * double(int(rng.index(25)) - 12);
+  p.uix = axes[ai][0], p.uiy = axes[ai][1], p.ujx = axes[aj][0], p.ujy = axes[aj][1];
+  p.Ai = 0.5 * double(rng.index(5));
+  p.Aj = 0.5 * double(rng.index(5));
+  return p;
+}
+
 }  // namespace sphero::test
