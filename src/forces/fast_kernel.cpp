@@ -242,9 +242,9 @@ void fast_forces(const Configuration& c, const std::int32_t* first, const std::i
     }
   }
   for (std::size_t i = 0; i < n; ++i) {
-    out.fx[i] += acc[i].fx;
-    out.fy[i] += acc[i].fy;
-    out.tau[i] += acc[i].tau;
+    out.fx[i] = acc[i].fx;
+    out.fy[i] = acc[i].fy;
+    out.tau[i] = acc[i].tau;
   }
 }
 

@@ -7,7 +7,12 @@ namespace sphero {
 void compute_forces(const Configuration& c, const std::vector<std::int32_t>& first,
                     const std::vector<std::int32_t>& second, KernelKind kernel, Extras extras,
                     ForceResult& out) {
-  out.resize(c.size());
+  // The fast kernel writes every entry (its per-particle sums start at +0, so they are never -0
+  // and equal 0 + sum bit for bit): clearing first would be a pass over 3 arrays for nothing.
+  if (kernel == KernelKind::Reference)
+    out.resize(c.size());
+  else
+    out.size_to(c.size());
   out.energy = out.wxx = out.wxy = out.wyx = out.wyy = 0;
   out.contacts = out.deep_contacts = 0;
   out.min_r_over_d = std::numeric_limits<double>::infinity();

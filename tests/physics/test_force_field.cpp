@@ -130,6 +130,24 @@ TEST_P(KernelsAgree, FastMatchesReferenceOnDenseRandomConfigurations) {
 
 INSTANTIATE_TEST_SUITE_P(Alphas, KernelsAgree, ::testing::Values(0.0, 0.01, 1.0, 4.0));
 
+// A result reused from another evaluation (the integrator keeps two) holds nothing of it: the
+// fast kernel writes every entry instead of clearing first, the reference kernel clears.
+TEST(ForceField, AReusedResultHoldsNothingOfItsLastEvaluation) {
+  for (const KernelKind kind : {KernelKind::Reference, KernelKind::Fast}) {
+    const Configuration c = dense({1.0, 128, 104});
+    Pairs a, b;
+    test::all_pairs(c.size(), a, b);
+    const ForceResult fresh = forces(c, a, b, kind);
+    ForceResult reused;
+    const std::size_t n = c.size();
+    reused.fx.assign(n + 7, std::nan(""));
+    reused.fy.assign(n / 2, 1e300);
+    reused.tau.assign(n, -1.0);
+    compute_forces(c, a, b, kind, Extras::Yes, reused);
+    expect_same_bits(fresh, reused, kind == KernelKind::Fast ? "fast, reused" : "ref, reused");
+  }
+}
+
 // The contact types really occur in these configurations (otherwise the comparison above would
 // not exercise the side-to-side and tip paths).
 TEST(ForceField, DenseConfigurationsContainEveryContactType) {

@@ -29,6 +29,8 @@ struct ForceResult {
   std::int32_t crossed_i = -1, crossed_j = -1;
 
   void resize(std::size_t n) { fx.assign(n, 0.0), fy.assign(n, 0.0), tau.assign(n, 0.0); }
+  // Sized to n without clearing: for a kernel that writes every entry.
+  void size_to(std::size_t n) { fx.resize(n), fy.resize(n), tau.resize(n); }
   bool crossed() const { return crossed_i >= 0; }
 };
 
