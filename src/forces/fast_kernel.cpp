@@ -99,6 +99,38 @@ inline void gather8(const Packed* p, const std::int32_t* idx, double* x, double*
   _mm512_store_pd(uy, _mm512_shuffle_f64x2(a3, b3, 0x44));
 }
 
+// The records of particles i..i+7 from the configuration's arrays: an 8x8 transpose (the pad
+// rows zero) with whole-record stores; the scalar loop of 8-double stores costs about twice as
+// much per particle.
+inline void pack8(const double* x, const double* y, const double* ux, const double* uy,
+                  const double* A, const double* R, Packed* out) {
+  const __m512d zero = _mm512_setzero_pd();
+  const __m512d r0 = _mm512_loadu_pd(x), r1 = _mm512_loadu_pd(y), r2 = _mm512_loadu_pd(ux),
+                r3 = _mm512_loadu_pd(uy), r4 = _mm512_loadu_pd(A), r5 = _mm512_loadu_pd(R);
+  // Stage 1: t0 = (x0 y0 x2 y2 x4 y4 x6 y6), t1 = (x1 y1 x3 y3 ...), the same for (ux, uy),
+  // (A, R) and the pad rows.
+  const __m512d t0 = _mm512_unpacklo_pd(r0, r1), t1 = _mm512_unpackhi_pd(r0, r1);
+  const __m512d t2 = _mm512_unpacklo_pd(r2, r3), t3 = _mm512_unpackhi_pd(r2, r3);
+  const __m512d t4 = _mm512_unpacklo_pd(r4, r5), t5 = _mm512_unpackhi_pd(r4, r5);
+  // Stage 2: u0 = (x0 y0 x4 y4 ux0 uy0 ux4 uy4), u2 = the same for particles 2 and 6, ...
+  const __m512d u0 = _mm512_shuffle_f64x2(t0, t2, 0x88), u1 = _mm512_shuffle_f64x2(t1, t3, 0x88);
+  const __m512d u2 = _mm512_shuffle_f64x2(t0, t2, 0xdd), u3 = _mm512_shuffle_f64x2(t1, t3, 0xdd);
+  const __m512d u4 = _mm512_shuffle_f64x2(t4, zero, 0x88),
+                u5 = _mm512_shuffle_f64x2(t5, zero, 0x88);
+  const __m512d u6 = _mm512_shuffle_f64x2(t4, zero, 0xdd),
+                u7 = _mm512_shuffle_f64x2(t5, zero, 0xdd);
+  // Stage 3: whole records (x y ux uy A R 0 0) of particles 0, 4, 1, 5, 2, 6, 3, 7.
+  double* o = &out[0].x;
+  _mm512_store_pd(o + 0, _mm512_shuffle_f64x2(u0, u4, 0x88));
+  _mm512_store_pd(o + 32, _mm512_shuffle_f64x2(u0, u4, 0xdd));
+  _mm512_store_pd(o + 8, _mm512_shuffle_f64x2(u1, u5, 0x88));
+  _mm512_store_pd(o + 40, _mm512_shuffle_f64x2(u1, u5, 0xdd));
+  _mm512_store_pd(o + 16, _mm512_shuffle_f64x2(u2, u6, 0x88));
+  _mm512_store_pd(o + 48, _mm512_shuffle_f64x2(u2, u6, 0xdd));
+  _mm512_store_pd(o + 24, _mm512_shuffle_f64x2(u3, u7, 0x88));
+  _mm512_store_pd(o + 56, _mm512_shuffle_f64x2(u3, u7, 0xdd));
+}
+
 // Adds the forces and torques of 8 ordinary lanes to the accumulators, in pair order: the lane
 // vectors transposed into one (fx, fy, tau, 0) vector per particle and pair.
 inline void scatter8(Accum* acc, const std::int32_t* fi, const std::int32_t* se, const double* fx,
@@ -144,7 +176,12 @@ void fast_forces(const Configuration& c, const std::int32_t* first, const std::i
   const std::size_t n = c.size();
   thread_local std::vector<Packed> packed;
   packed.resize(n);
-  for (std::size_t i = 0; i < n; ++i)
+  std::size_t i0 = 0;
+#if defined(__AVX512F__)
+  for (; i0 + 8 <= n; i0 += 8)
+    pack8(&c.x[i0], &c.y[i0], &c.ux[i0], &c.uy[i0], &c.A[i0], &c.R[i0], &packed[i0]);
+#endif
+  for (std::size_t i = i0; i < n; ++i)
     packed[i] = {c.x[i], c.y[i], c.ux[i], c.uy[i], c.A[i], c.R[i], 0.0, 0.0};
   const ImageFrame frame(c.box);
   PairLanesIn l;

@@ -100,7 +100,9 @@ class KernelsAgree : public ::testing::TestWithParam<double> {};
 // Both kernels evaluate the one pair law (pair_law.hpp) and add in pair order: the same bits.
 TEST_P(KernelsAgree, FastMatchesReferenceOnDenseRandomConfigurations) {
   const double alpha = GetParam();
-  for (const Case k : {Case{alpha, 64, 101}, Case{alpha, 128, 102}, Case{alpha, 256, 103}}) {
+  // N = 61: records packed 8 at a time and the rest one by one.
+  for (const Case k :
+       {Case{alpha, 64, 101}, Case{alpha, 128, 102}, Case{alpha, 256, 103}, Case{alpha, 61, 105}}) {
     const Configuration c = dense(k);
     Pairs a, b;
     test::all_pairs(c.size(), a, b);

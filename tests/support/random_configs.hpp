@@ -253,6 +253,13 @@ inline bool naive_pair_crossed(const Configuration& c, std::size_t i, std::size_
 inline Configuration random_configuration(std::size_t N, double alpha, double phi, Rng& rng,
                                           bool avoid_crossing = true) {
   Configuration c = make_bidisperse(N, alpha, phi, 1.4);
+  // Sizes in random order (make_bidisperse puts the small half first): particles next to each
+  // other in memory then differ in size, so a kernel that mixes up records is caught.
+  for (std::size_t i = N; i > 1; --i) {
+    const std::size_t j = rng.index(i);
+    std::swap(c.R[i - 1], c.R[j]);
+    std::swap(c.A[i - 1], c.A[j]);
+  }
   c.box.gamma = rng.gamma();
   const double L = c.box.L;
   for (std::size_t i = 0; i < N; ++i) {
