@@ -131,6 +131,21 @@ inline void pack8(const double* x, const double* y, const double* ux, const doub
   _mm512_store_pd(o + 56, _mm512_shuffle_f64x2(u3, u7, 0xdd));
 }
 
+// The sums of particles i..i+7 into the result's arrays: the transpose back (Accum is 32-byte
+// aligned: unaligned loads).
+inline void unpack8(const Accum* acc, double* fx, double* fy, double* tau) {
+  const double* a = &acc[0].fx;
+  const __m512d a0 = _mm512_loadu_pd(a), a1 = _mm512_loadu_pd(a + 8), a2 = _mm512_loadu_pd(a + 16),
+                a3 = _mm512_loadu_pd(a + 24);
+  const __m512i f = _mm512_setr_epi64(0, 4, 8, 12, 1, 5, 9, 13);  // (fx fx fx fx fy fy fy fy)
+  const __m512i t = _mm512_setr_epi64(2, 6, 10, 14, 3, 7, 11, 15);
+  const __m512d s0 = _mm512_permutex2var_pd(a0, f, a1), s1 = _mm512_permutex2var_pd(a0, t, a1);
+  const __m512d s2 = _mm512_permutex2var_pd(a2, f, a3), s3 = _mm512_permutex2var_pd(a2, t, a3);
+  _mm512_storeu_pd(fx, _mm512_shuffle_f64x2(s0, s2, 0x44));
+  _mm512_storeu_pd(fy, _mm512_shuffle_f64x2(s0, s2, 0xEE));
+  _mm512_storeu_pd(tau, _mm512_shuffle_f64x2(s1, s3, 0x44));
+}
+
 // Adds the forces and torques of 8 ordinary lanes to the accumulators, in pair order: the lane
 // vectors transposed into one (fx, fy, tau, 0) vector per particle and pair.
 inline void scatter8(Accum* acc, const std::int32_t* fi, const std::int32_t* se, const double* fx,
@@ -278,7 +293,11 @@ void fast_forces(const Configuration& c, const std::int32_t* first, const std::i
       }
     }
   }
-  for (std::size_t i = 0; i < n; ++i) {
+  i0 = 0;
+#if defined(__AVX512F__)
+  for (; i0 + 8 <= n; i0 += 8) unpack8(&acc[i0], &out.fx[i0], &out.fy[i0], &out.tau[i0]);
+#endif
+  for (std::size_t i = i0; i < n; ++i) {
     out.fx[i] = acc[i].fx;
     out.fy[i] = acc[i].fy;
     out.tau[i] = acc[i].tau;
