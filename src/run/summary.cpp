@@ -35,6 +35,8 @@ void apply_error_rule(Estimate& e, double blocking_error, double blocking_uncert
   e.tau_int = e.tau_int_error = e.n_eff = e.strain_needed = nan;
   e.converged = false;
   const double eb = blocking_error, eg = gamma.error;
+  e.error_blocking = eb;
+  e.error_gamma = eg;
   if (!std::isfinite(eg) || !std::isfinite(gamma.variance)) {
     e.error = std::isfinite(eb) ? eb : nan;
     return;

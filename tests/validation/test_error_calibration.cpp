@@ -4,7 +4,8 @@
 // (phi 0.90, near the paper's phi_J = 0.906), each summarised twice: over its whole sampled strain
 // (130) and over the first half of its samples (65, a run of -strain 85). Per quantity and length:
 // the spread of the values over seeds against the rms reported error, and how many seeds flag the
-// error converged, at the default threshold and at others (the calibration of min_n_eff).
+// error converged, at the default threshold and at others (the calibration of min_n_eff). The
+// columns r_blk and r_gam are the ratio over all seeds with each of the two estimates alone.
 //
 // Goals (issue 12): spread / error between 0.8 and 1.25 for every quantity the flag calls
 // converged, and the flag unset for every quantity whose ratio is above 1.4. A row is "called
@@ -123,13 +124,13 @@ void make_runs(const fs::path& dir, long seeds, long jobs) {
   for (auto& t : pool) t.join();
 }
 
-// The first k rows of a series.
-SampleSeries head(const SampleSeries& s, std::size_t k) {
+// Rows [begin, end) of a series.
+SampleSeries rows(const SampleSeries& s, std::size_t begin, std::size_t end) {
   SampleSeries out(s.names());
   std::vector<const std::vector<double>*> cols;
   for (const std::string& n : s.names()) cols.push_back(&s.column(n));
   std::vector<double> row(cols.size());
-  for (std::size_t r = 0; r < k; ++r) {
+  for (std::size_t r = begin; r < end; ++r) {
     for (std::size_t c = 0; c < row.size(); ++c) row[c] = (*cols[c])[r];
     out.append(row);
   }
@@ -138,7 +139,8 @@ SampleSeries head(const SampleSeries& s, std::size_t k) {
 
 struct SeedEstimate {
   double value, error, n_eff;
-  bool rest;  // every condition of the flag but n_eff >= min_n_eff
+  double error_blocking, error_gamma;  // the two estimates the error is the larger of
+  bool rest;                           // every condition of the flag but n_eff >= min_n_eff
 };
 
 struct Row {
@@ -148,10 +150,11 @@ struct Row {
   double median_tau = 0, median_n_eff = 0;
 };
 
-double ratio_of(const std::vector<const SeedEstimate*>& e) {
+double ratio_of(const std::vector<const SeedEstimate*>& e,
+                double SeedEstimate::*error = &SeedEstimate::error) {
   if (e.size() < 3) return std::nan("");
   double m = 0, err2 = 0;
-  for (const auto* x : e) m += x->value, err2 += x->error * x->error;
+  for (const auto* x : e) m += x->value, err2 += x->*error * x->*error;
   m /= double(e.size());
   double v = 0;
   for (const auto* x : e) v += (x->value - m) * (x->value - m);
@@ -198,25 +201,58 @@ TEST(ErrorCalibration, SpreadOverErrorAndTheFlagOnRealRuns) {
       ASSERT_EQ(runs.back().params.N, 256);
       ASSERT_EQ(runs.back().params.alpha, c.alpha);
     }
+    // A drift common to all seeds (the state still ageing after the transient) enters a run's
+    // own error but not the spread between seeds: the mean over seeds of (second half - first
+    // half) against its standard error from the seeds themselves (t), and the spread of the
+    // differences against their rms reported error.
+    {
+      std::map<std::string, std::vector<double>> diff, err2;
+      for (const TaskResult& r : runs) {
+        const SampleSeries& full = r.output.series;
+        const std::size_t h = full.rows() / 2;
+        const Summary a = summarize(rows(full, 0, h), kGdot, no_threshold);
+        const Summary b = summarize(rows(full, h, 2 * h), kGdot, no_threshold);
+        for (const char* q : kQuantities) {
+          diff[q].push_back(b.at(q).value - a.at(q).value);
+          err2[q].push_back(a.at(q).error * a.at(q).error + b.at(q).error * b.at(q).error);
+        }
+      }
+      std::printf(
+          "\nalpha %g: second half - first half over %ld seeds: t of the mean "
+          "difference (seed spread), spread / rms reported error of the difference\n",
+          c.alpha, seeds);
+      for (const char* q : kQuantities) {
+        const std::vector<double>& d = diff[q];
+        double m = 0, e2 = 0;
+        for (std::size_t k = 0; k < d.size(); ++k) m += d[k], e2 += err2[q][k];
+        m /= double(d.size());
+        double v = 0;
+        for (const double x : d) v += (x - m) * (x - m);
+        const double sd = std::sqrt(v / double(d.size() - 1));
+        std::printf("  %-22s t %6.2f   ratio %5.2f\n", q, m / (sd / std::sqrt(double(d.size()))),
+                    sd / std::sqrt(e2 / double(d.size())));
+      }
+    }
     for (const int half : {1, 0}) {
       std::map<std::string, std::vector<SeedEstimate>> est;
       std::map<std::string, std::vector<double>> taus;
       double sampled = 0;
       for (const TaskResult& r : runs) {
         const SampleSeries& full = r.output.series;
-        const SampleSeries s = half ? head(full, full.rows() / 2) : head(full, full.rows());
+        const SampleSeries s = rows(full, 0, half ? full.rows() / 2 : full.rows());
         sampled = double(s.rows()) * r.params.sample_every;
         const Summary sum = summarize(s, kGdot, no_threshold);
         for (const char* q : kQuantities) {
           const Estimate& e = sum.at(q);
-          est[q].push_back({e.value, e.error, e.n_eff, e.converged});
+          est[q].push_back(
+              {e.value, e.error, e.n_eff, e.error_blocking, e.error_gamma, e.converged});
           taus[q].push_back(e.tau_int);
         }
       }
       std::printf("\nalpha %g, phi %g, sampled strain %.0f (-strain %.0f)\n", c.alpha, c.phi,
                   sampled, sampled + 20);
-      std::printf("  %-22s %8s %8s %6s %9s %8s   flagged at min_n_eff", "quantity", "ratio",
-                  "flagged", "flag", "tau_int", "n_eff");
+      std::printf("  %-22s %8s %8s %6s %9s %8s %6s %6s   flagged at min_n_eff", "quantity", "ratio",
+                  "flagged", "flag", "tau_int", "n_eff", "r_blk", "r_gam");
       for (double t : kThresholds) std::printf(" %4.0f", t);
       std::printf("\n");
       double pooled_z2 = 0;
@@ -232,8 +268,10 @@ TEST(ErrorCalibration, SpreadOverErrorAndTheFlagOnRealRuns) {
         }
         const double r_all = ratio_of(all), r_flag = ratio_of(flagged);
         const bool called = 2 * flagged.size() >= e.size();
-        std::printf("  %-22s %8.2f %8.2f %3zu/%-2zu %9.3g %8.0f   %20s", q, r_all, r_flag,
-                    flagged.size(), e.size(), median(taus[q]), median(neffs), "");
+        std::printf("  %-22s %8.2f %8.2f %3zu/%-2zu %9.3g %8.0f %6.2f %6.2f   %20s", q, r_all,
+                    r_flag, flagged.size(), e.size(), median(taus[q]), median(neffs),
+                    ratio_of(all, &SeedEstimate::error_blocking),
+                    ratio_of(all, &SeedEstimate::error_gamma), "");
         pairs += int(e.size());
         for (double t : kThresholds) {
           std::vector<const SeedEstimate*> f;

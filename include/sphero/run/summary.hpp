@@ -44,6 +44,10 @@ struct Estimate {
   double tau_int_error = std::numeric_limits<double>::quiet_NaN();
   double n_eff = std::numeric_limits<double>::quiet_NaN();
   double strain_needed = std::numeric_limits<double>::quiet_NaN();  // sampled strain
+  // The two estimates the error was chosen from (blocking or block jackknife; Gamma method), for
+  // diagnostics: in memory only, not written to result files.
+  double error_blocking = std::numeric_limits<double>::quiet_NaN();
+  double error_gamma = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct SummaryOptions {
