@@ -189,6 +189,11 @@ TEST(ErrorCalibration, SpreadOverErrorAndTheFlagOnRealRuns) {
   struct Sweep {
     int flags = 0, false_alarms = 0, called = 0, outside = 0, above_called = 0, pooled_n = 0;
     double pooled_z2 = 0;
+    // Every flagged value, called row or not, against the mean of all seeds: the ratio a user
+    // sees who trusts the flag of one run (seeds near the threshold that flag are those whose
+    // error came out low).
+    int every_n = 0;
+    double every_z2 = 0;
   };
   std::map<double, Sweep> sweep;
   int pairs = 0;
@@ -280,6 +285,16 @@ TEST(ErrorCalibration, SpreadOverErrorAndTheFlagOnRealRuns) {
           std::printf(" %4zu", f.size());
           Sweep& w = sweep[t];
           w.flags += int(f.size());
+          {
+            double m = 0;
+            for (const auto& x : e) m += x.value;
+            m /= double(e.size());
+            for (const auto* x : f) {
+              w.every_z2 += (x->value - m) * (x->value - m) / (x->error * x->error) *
+                            double(e.size()) / double(e.size() - 1);
+              ++w.every_n;
+            }
+          }
           if (r_all > 1.4 * (1 + u)) w.false_alarms += int(f.size());
           if (2 * f.size() >= e.size()) {
             ++w.called;
@@ -330,14 +345,16 @@ TEST(ErrorCalibration, SpreadOverErrorAndTheFlagOnRealRuns) {
       "\ncalibration of min_n_eff over both alphas and lengths (%d seed-quantity pairs): "
       "flags set, false alarms (flags in rows whose ratio is above 1.4 (1 + u)), rows "
       "called converged, of them outside 0.8-1.25 beyond 3u, rows above 1.4 (1 + u) "
-      "called, pooled ratio of the called rows\n",
+      "called, pooled ratio of the called rows and of every flagged value (against the mean "
+      "of all seeds)\n",
       pairs);
   for (const auto& [t, w] : sweep)
     std::printf(
         "  min_n_eff %4.0f: %4d flags, %3d false alarms, %3d rows called, %2d outside, %2d "
-        "above 1.4 called, pooled %.2f\n",
+        "above 1.4 called, pooled %.2f, every flagged value %.2f\n",
         t, w.flags, w.false_alarms, w.called, w.outside, w.above_called,
-        w.pooled_n ? std::sqrt(w.pooled_z2 / w.pooled_n) : std::nan(""));
+        w.pooled_n ? std::sqrt(w.pooled_z2 / w.pooled_n) : std::nan(""),
+        w.every_n ? std::sqrt(w.every_z2 / w.every_n) : std::nan(""));
   EXPECT_EQ(failures, 0) << "rows against the goals: see the table";
 }
 
