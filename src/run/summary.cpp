@@ -36,7 +36,7 @@ void apply_error_rule(Estimate& e, double blocking_error, double blocking_uncert
   e.converged = false;
   const double eb = blocking_error, eg = gamma.error;
   e.error_blocking = eb;
-  e.error_gamma = eg;
+  e.error_gamma = gamma.num_samples >= 2 ? eg : nan;  // GammaResult{} holds zeros
   if (!std::isfinite(eg) || !std::isfinite(gamma.variance)) {
     e.error = std::isfinite(eb) ? eb : nan;
     return;

@@ -218,6 +218,8 @@ TEST(ErrorRule, LargerErrorAgreementWindowAndEffectiveSamples) {
   // Gamma larger: its error and its tau_int error (in strain).
   apply_error_rule(e, 0.049, 0.003, g, steady, 0.01, o);
   EXPECT_EQ(e.error, 0.05);
+  EXPECT_EQ(e.error_blocking, 0.049);  // both kept for diagnostics
+  EXPECT_EQ(e.error_gamma, 0.05);
   EXPECT_NEAR(e.tau_int, 3.125 * 0.01, 1e-12);
   EXPECT_NEAR(e.tau_int_error, 0.3 * 0.01, 1e-12);
   EXPECT_TRUE(e.converged);
@@ -255,6 +257,9 @@ TEST(ErrorRule, LargerErrorAgreementWindowAndEffectiveSamples) {
   // No Gamma result (n < 2): the blocking error, not converged.
   apply_error_rule(e, 0.05, 0.003, GammaResult{}, steady, 0.01, o);
   EXPECT_FALSE(e.converged);
+  EXPECT_EQ(e.error, 0.05);
+  EXPECT_EQ(e.error_blocking, 0.05);
+  EXPECT_TRUE(std::isnan(e.error_gamma));
 }
 
 TEST(ErrorRule, DriftStatisticIsChiSquaredWithPiecesLessOneDegrees) {
