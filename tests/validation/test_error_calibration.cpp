@@ -17,6 +17,9 @@
 // are marked, not failed. A row counts as above 1.4 when its ratio exceeds 1.4 (1 + u). The pooled
 // ratio over all called-converged rows of one length and alpha (rows are correlated, p with sigma
 // and so on, so this is not much tighter) is printed too.
+// Printed, not asserted (diagnostics for the README): per threshold, the ratio of every flagged
+// value against the mean of all seeds (what one run's flag is worth), and per alpha the drift
+// between the two halves of the runs.
 //
 // The runs are cached in <build>/validation_errors (alpha<a>_seed<s>.h5 and its .final.txt):
 // a rerun only re-analyses them. Environment: SPHERO_CALIBRATION_SEEDS (default 12),
@@ -278,6 +281,9 @@ TEST(ErrorCalibration, SpreadOverErrorAndTheFlagOnRealRuns) {
                     ratio_of(all, &SeedEstimate::error_blocking),
                     ratio_of(all, &SeedEstimate::error_gamma), "");
         pairs += int(e.size());
+        double mean_all = 0;
+        for (const auto& x : e) mean_all += x.value;
+        mean_all /= double(e.size());
         for (double t : kThresholds) {
           std::vector<const SeedEstimate*> f;
           for (const auto& x : e)
@@ -285,15 +291,10 @@ TEST(ErrorCalibration, SpreadOverErrorAndTheFlagOnRealRuns) {
           std::printf(" %4zu", f.size());
           Sweep& w = sweep[t];
           w.flags += int(f.size());
-          {
-            double m = 0;
-            for (const auto& x : e) m += x.value;
-            m /= double(e.size());
-            for (const auto* x : f) {
-              w.every_z2 += (x->value - m) * (x->value - m) / (x->error * x->error) *
-                            double(e.size()) / double(e.size() - 1);
-              ++w.every_n;
-            }
+          for (const auto* x : f) {
+            w.every_z2 += (x->value - mean_all) * (x->value - mean_all) / (x->error * x->error) *
+                          double(e.size()) / double(e.size() - 1);
+            ++w.every_n;
           }
           if (r_all > 1.4 * (1 + u)) w.false_alarms += int(f.size());
           if (2 * f.size() >= e.size()) {
