@@ -16,8 +16,11 @@
 // where the force acts at the middle of the overlap on each spine (the closest points are then
 // not unique): classify() finds those, apply_midpoint() moves the force points (the force kernels
 // send the lanes flagged near_parallel to evaluate_contact, which does both).
+// Products are summed by fmadd (core/fused.hpp): one rounding where the target has FMA, the same
+// in every path of a build.
 #include <cmath>
 
+#include "sphero/core/fused.hpp"
 #include "sphero/geometry/box.hpp"
 #include "sphero/geometry/spine_geometry.hpp"
 
@@ -46,12 +49,13 @@ struct ImageFrame {
   double L = 1, invL = 1, gL = 0;
   ImageFrame() = default;
   explicit ImageFrame(const Box& b) : L(b.L), invL(1.0 / b.L), gL(b.gamma * b.L) {}
-  // (dx, dy) = r_i - r_j becomes its nearest image.
+  // (dx, dy) = r_i - r_j becomes its nearest image. The products are exact for the |k| <= 1 of
+  // any listed pair, so the fused forms give the bits of dy -= k L etc. in fewer instructions.
   void nearest_image(double& dx, double& dy) const {
     const double k = pair_law::round_even(dy * invL);
-    dy -= k * L;
-    dx -= k * gL;
-    dx -= L * pair_law::round_even(dx * invL);
+    dy = fmadd(-k, L, dy);
+    dx = fmadd(-k, gL, dx);
+    dx = fmadd(-L, pair_law::round_even(dx * invL), dx);
   }
 };
 
@@ -81,7 +85,7 @@ struct PairLaw {
   PairLaw() = default;
   PairLaw(const SpinePair& pair, double R_i, double R_j) : p(pair), Ri(R_i), Rj(R_j) {}
 
-  void evaluate() {
+  SPHERO_ALWAYS_INLINE void evaluate() {
     approach();
     contact();
   }
@@ -91,30 +95,32 @@ struct PairLaw {
   // four-candidate distance is spuriously positive for an X); touching and collinear overlaps
   // leave r = 0 up to rounding, caught by r <= crossing_distance(p). Ties go to the earlier
   // candidate.
-  void approach() {
+  SPHERO_ALWAYS_INLINE void approach() {
     using pair_law::clamp;
     const double dx = p.dx, dy = p.dy, uix = p.uix, uiy = p.uiy, ujx = p.ujx, ujy = p.ujy;
     const double Ai = p.Ai, Aj = p.Aj;
-    sin_ij = uix * ujy - uiy * ujx;
-    cos_ij = uix * ujx + uiy * ujy;
+    sin_ij = fmadd(uix, ujy, -(uiy * ujx));
+    cos_ij = fmadd(uix, ujx, uiy * ujy);
     const double asin = std::abs(sin_ij);
-    const double cj = ujx * dy - ujy * dx;  // u_j x d
-    const double ci = uix * dy - uiy * dx;  // u_i x d
+    const double cj = fmadd(ujx, dy, -(ujy * dx));  // u_j x d
+    const double ci = fmadd(uix, dy, -(uiy * dx));  // u_i x d
     const bool x_cross = (std::abs(cj) < Ai * asin) & (std::abs(ci) < Aj * asin);
-    const double dj = dx * ujx + dy * ujy;  // d . u_j
-    const double di = dx * uix + dy * uiy;  // d . u_i
-    t_ip = clamp(dj + Ai * cos_ij, -Aj, Aj);
-    const double w1x = dx + Ai * uix - t_ip * ujx, w1y = dy + Ai * uiy - t_ip * ujy;
-    q_ip = w1x * w1x + w1y * w1y;
-    t_in = clamp(dj - Ai * cos_ij, -Aj, Aj);
-    const double w2x = dx - Ai * uix - t_in * ujx, w2y = dy - Ai * uiy - t_in * ujy;
-    q_in = w2x * w2x + w2y * w2y;
-    s_jp = clamp(-di + Aj * cos_ij, -Ai, Ai);
-    const double w3x = dx + s_jp * uix - Aj * ujx, w3y = dy + s_jp * uiy - Aj * ujy;
-    q_jp = w3x * w3x + w3y * w3y;
-    s_jn = clamp(-di - Aj * cos_ij, -Ai, Ai);
-    const double w4x = dx + s_jn * uix + Aj * ujx, w4y = dy + s_jn * uiy + Aj * ujy;
-    q_jn = w4x * w4x + w4y * w4y;
+    const double dj = fmadd(dx, ujx, dy * ujy);  // d . u_j
+    const double di = fmadd(dx, uix, dy * uiy);  // d . u_i
+    // The ends of each spine relative to r_j: d +- A_i u_i, and of j: +- A_j u_j.
+    const double aix = Ai * uix, aiy = Ai * uiy, ajx = Aj * ujx, ajy = Aj * ujy;
+    t_ip = clamp(fmadd(Ai, cos_ij, dj), -Aj, Aj);
+    const double w1x = fmadd(-t_ip, ujx, dx + aix), w1y = fmadd(-t_ip, ujy, dy + aiy);
+    q_ip = fmadd(w1x, w1x, w1y * w1y);
+    t_in = clamp(fmadd(-Ai, cos_ij, dj), -Aj, Aj);
+    const double w2x = fmadd(-t_in, ujx, dx - aix), w2y = fmadd(-t_in, ujy, dy - aiy);
+    q_in = fmadd(w2x, w2x, w2y * w2y);
+    s_jp = clamp(fmadd(Aj, cos_ij, -di), -Ai, Ai);
+    const double w3x = fmadd(s_jp, uix, dx - ajx), w3y = fmadd(s_jp, uiy, dy - ajy);
+    q_jp = fmadd(w3x, w3x, w3y * w3y);
+    s_jn = clamp(fmadd(-Aj, cos_ij, -di), -Ai, Ai);
+    const double w4x = fmadd(s_jn, uix, dx + ajx), w4y = fmadd(s_jn, uiy, dy + ajy);
+    q_jn = fmadd(w4x, w4x, w4y * w4y);
     double q = q_ip;
     s = Ai, t = t_ip, wx = w1x, wy = w1y;
     const bool b2 = q_in < q;
@@ -131,18 +137,22 @@ struct PairLaw {
   }
 
   // Force, torques and energy at the force points (s, t, w, r) when touching; zeros otherwise.
-  // Lanes that do not touch divide by 1 instead of r, so that they stay finite.
-  void contact() {
+  // Lanes that do not touch divide by 1 instead of r, so that they stay finite. The force is
+  // written F = (d - r) / (d^2 r) w: one division after the square root on the force's path (the
+  // normal and the energy, read by the measurements, take their own, which the force-only loops
+  // drop). d - r is exact for r >= d/2, i.e. for every contact but the deepest.
+  SPHERO_ALWAYS_INLINE void contact() {
     const double rs = touching ? r : 1.0;
-    const double inv_r = 1.0 / rs, inv_d = 1.0 / d;
+    const double gap = d - r;
+    const double g = touching ? gap / (d * d * rs) : 0.0;
+    fx = g * wx;
+    fy = g * wy;
+    torque_i = s * fmadd(p.uix, fy, -(p.uiy * fx));
+    torque_j = -t * fmadd(p.ujx, fy, -(p.ujy * fx));
+    const double inv_r = 1.0 / rs;
     nx = wx * inv_r;
     ny = wy * inv_r;
-    const double overlap = 1.0 - r * inv_d;
-    const double fm = touching ? overlap * inv_d : 0.0;
-    fx = fm * nx;
-    fy = fm * ny;
-    torque_i = s * (p.uix * fy - p.uiy * fx);
-    torque_j = -t * (p.ujx * fy - p.ujy * fx);
+    const double overlap = gap / d;
     energy = touching ? 0.5 * overlap * overlap : 0.0;
   }
 
