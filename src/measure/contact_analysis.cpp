@@ -36,7 +36,7 @@ struct EndLane {
 
 inline EndLane end_lane(double sp, double ox, double oy, double ux, double uy, double R, double A,
                         bool side_to_side, bool on_flat, double st_lo, double st_hi) {
-  using pair_law::clamp;
+  using lane::clamp;
   const double oa = ox * ux + oy * uy;   // offset S - P along e = u
   const double ob = -ox * uy + oy * ux;  // and along e_perp = (-uy, ux)
   const double sa = sp + oa, sb = ob;

@@ -16,11 +16,10 @@
 // where the force acts at the middle of the overlap on each spine (the closest points are then
 // not unique): classify() finds those, apply_midpoint() moves the force points (the force kernels
 // send the lanes flagged near_parallel to evaluate_contact, which does both).
-// Products are summed by fmadd (core/fused.hpp): one rounding where the target has FMA, the same
-// in every path of a build.
+// Products are summed by fmadd (core/lane_math.hpp): one rounding where the target has FMA, the
+// same in every path of a build.
 #include <cmath>
 
-#include "sphero/core/fused.hpp"
 #include "sphero/geometry/box.hpp"
 #include "sphero/geometry/spine_geometry.hpp"
 
@@ -29,48 +28,13 @@ namespace sphero {
 // |sin(theta_i - theta_j)| below which touching rods may take the midpoint rule.
 inline constexpr double kParallelSin = 1e-8;
 
-namespace pair_law {
-// Round to nearest (even) without a library call, valid for |v| < 2^51: it vectorises.
-inline double round_even(double v) {
-  constexpr double kMagic = 6755399441055744.0;  // 1.5 * 2^52
-  return (v + kMagic) - kMagic;
-}
-// std::clamp without the reference (a select the vectoriser takes).
-inline double clamp(double v, double lo, double hi) {
-  const double a = v < lo ? lo : v;
-  return hi < a ? hi : a;
-}
-}  // namespace pair_law
-
-// The Lees-Edwards nearest image with the box's constants taken once: Box::nearest_image with
-// the divisions by L as products with 1/L and gamma L rounded once (the same image; dx differs
-// from Box's in the last bit only for a pair more than one box apart in y).
-struct ImageFrame {
-  double L = 1, invL = 1, gL = 0;
-  ImageFrame() = default;
-  explicit ImageFrame(const Box& b) : L(b.L), invL(1.0 / b.L), gL(b.gamma * b.L) {}
-  // (dx, dy) = r_i - r_j becomes its nearest image. The products are exact for the |k| <= 1 of
-  // any listed pair, so the fused forms give the bits of dy -= k L etc. in fewer instructions.
-  void nearest_image(double& dx, double& dy) const {
-    const double k = pair_law::round_even(dy * invL);
-    dy = fmadd(-k, L, dy);
-    dx = fmadd(-k, gL, dx);
-    dx = fmadd(-L, pair_law::round_even(dx * invL), dx);
-  }
-};
-
-struct PairLaw {
+struct PairLaw : SpineApproach {
   // Inputs: p.dx, p.dy = r_i - r_j (nearest image), directions, half-lengths; cap radii.
   SpinePair p;
   double Ri = 0, Rj = 0;
 
-  // Closest approach: squared distances of the four candidates (the end s = +A_i / -A_i of i
-  // against spine j, the end t = +A_j / -A_j of j against spine i) and their foot points.
-  double q_ip = 0, q_in = 0, q_jp = 0, q_jn = 0;
-  double t_ip = 0, t_in = 0, s_jp = 0, s_jn = 0;
-  double sin_ij = 0, cos_ij = 0;
-  double s = 0, t = 0, wx = 0, wy = 0, r = 0, d = 0;  // force points, P_i - P_j, |P_i - P_j|
-  bool crossed = false;        // the spines cross (X), touch (T, end to end) or overlap collinear
+  // The closest approach (q_*, foot points, s, t, w, r, crossed) is SpineApproach's.
+  double d = 0;                // R_i + R_j
   bool touching = false;       // not crossed and r < d
   bool near_parallel = false;  // touching rods with |sin| < kParallelSin: evaluate_contact decides
   // Contact: force on i, torques, energy (zero when not touching).
@@ -90,50 +54,12 @@ struct PairLaw {
     contact();
   }
 
-  // Closest points, the crossing test and the contact test. The spines properly cross exactly
-  // when |u_j x d| < A_i |u_i x u_j| and |u_i x d| < A_j |u_i x u_j| (that test comes first: the
-  // four-candidate distance is spuriously positive for an X); touching and collinear overlaps
-  // leave r = 0 up to rounding, caught by r <= crossing_distance(p). Ties go to the earlier
-  // candidate.
+  // Closest points (SpineApproach), then the contact test.
   SPHERO_ALWAYS_INLINE void approach() {
-    using pair_law::clamp;
-    const double dx = p.dx, dy = p.dy, uix = p.uix, uiy = p.uiy, ujx = p.ujx, ujy = p.ujy;
-    const double Ai = p.Ai, Aj = p.Aj;
-    sin_ij = fmadd(uix, ujy, -(uiy * ujx));
-    cos_ij = fmadd(uix, ujx, uiy * ujy);
-    const double asin = std::abs(sin_ij);
-    const double cj = fmadd(ujx, dy, -(ujy * dx));  // u_j x d
-    const double ci = fmadd(uix, dy, -(uiy * dx));  // u_i x d
-    const bool x_cross = (std::abs(cj) < Ai * asin) & (std::abs(ci) < Aj * asin);
-    const double dj = fmadd(dx, ujx, dy * ujy);  // d . u_j
-    const double di = fmadd(dx, uix, dy * uiy);  // d . u_i
-    // The ends of each spine relative to r_j: d +- A_i u_i, and of j: +- A_j u_j.
-    const double aix = Ai * uix, aiy = Ai * uiy, ajx = Aj * ujx, ajy = Aj * ujy;
-    t_ip = clamp(fmadd(Ai, cos_ij, dj), -Aj, Aj);
-    const double w1x = fmadd(-t_ip, ujx, dx + aix), w1y = fmadd(-t_ip, ujy, dy + aiy);
-    q_ip = fmadd(w1x, w1x, w1y * w1y);
-    t_in = clamp(fmadd(-Ai, cos_ij, dj), -Aj, Aj);
-    const double w2x = fmadd(-t_in, ujx, dx - aix), w2y = fmadd(-t_in, ujy, dy - aiy);
-    q_in = fmadd(w2x, w2x, w2y * w2y);
-    s_jp = clamp(fmadd(Aj, cos_ij, -di), -Ai, Ai);
-    const double w3x = fmadd(s_jp, uix, dx - ajx), w3y = fmadd(s_jp, uiy, dy - ajy);
-    q_jp = fmadd(w3x, w3x, w3y * w3y);
-    s_jn = clamp(fmadd(-Aj, cos_ij, -di), -Ai, Ai);
-    const double w4x = fmadd(s_jn, uix, dx + ajx), w4y = fmadd(s_jn, uiy, dy + ajy);
-    q_jn = fmadd(w4x, w4x, w4y * w4y);
-    double q = q_ip;
-    s = Ai, t = t_ip, wx = w1x, wy = w1y;
-    const bool b2 = q_in < q;
-    q = b2 ? q_in : q, s = b2 ? -Ai : s, t = b2 ? t_in : t, wx = b2 ? w2x : wx, wy = b2 ? w2y : wy;
-    const bool b3 = q_jp < q;
-    q = b3 ? q_jp : q, s = b3 ? s_jp : s, t = b3 ? Aj : t, wx = b3 ? w3x : wx, wy = b3 ? w3y : wy;
-    const bool b4 = q_jn < q;
-    q = b4 ? q_jn : q, s = b4 ? s_jn : s, t = b4 ? -Aj : t, wx = b4 ? w4x : wx, wy = b4 ? w4y : wy;
-    r = std::sqrt(q);
-    crossed = x_cross | (r <= crossing_distance(p));
+    find(p);
     d = Ri + Rj;
     touching = !crossed & (r < d);
-    near_parallel = touching & (asin < kParallelSin) & (Ai > 0.0) & (Aj > 0.0);
+    near_parallel = touching & (std::abs(sin_ij) < kParallelSin) & (p.Ai > 0.0) & (p.Aj > 0.0);
   }
 
   // Force, torques and energy at the force points (s, t, w, r) when touching; zeros otherwise.

@@ -4,6 +4,8 @@
 // gdot y xhat has zero mean.
 #include <cmath>
 
+#include "sphero/core/lane_math.hpp"
+
 namespace sphero {
 
 struct Box {
@@ -38,6 +40,23 @@ struct Box {
     gamma += dgamma;
     while (gamma > 0.5) gamma -= 1.0;
     while (gamma <= -0.5) gamma += 1.0;
+  }
+};
+
+// The Lees-Edwards nearest image with the box's constants taken once: Box::nearest_image with
+// the divisions by L as products with 1/L and gamma L rounded once (the same image; dx differs
+// from Box's in the last bit only for a pair more than one box apart in y).
+struct ImageFrame {
+  double L = 1, invL = 1, gL = 0;
+  ImageFrame() = default;
+  explicit ImageFrame(const Box& b) : L(b.L), invL(1.0 / b.L), gL(b.gamma * b.L) {}
+  // (dx, dy) = r_i - r_j becomes its nearest image. The products are exact for the |k| <= 1 of
+  // any listed pair, so the fused forms give the bits of dy -= k L etc. in fewer instructions.
+  void nearest_image(double& dx, double& dy) const {
+    const double k = lane::round_even(dy * invL);
+    dy = fmadd(-k, L, dy);
+    dx = fmadd(-k, gL, dx);
+    dx = fmadd(-L, lane::round_even(dx * invL), dx);
   }
 };
 
