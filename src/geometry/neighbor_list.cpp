@@ -10,16 +10,73 @@
 namespace sphero {
 namespace {
 
-// Spine distance of i and j (nearest image) below d_ij + skin? A crossing counts as close.
-bool within(const Configuration& c, std::size_t i, std::size_t j, double skin) {
-  double dx = c.x[i] - c.x[j], dy = c.y[i] - c.y[j];
-  c.box.nearest_image(dx, dy);
-  const double reach = c.A[i] + c.A[j] + c.R[i] + c.R[j] + skin;
-  if (dx * dx + dy * dy >= reach * reach) return false;
-  const ClosestPoints cp =
-      closest_points({dx, dy, c.ux[i], c.uy[i], c.ux[j], c.uy[j], c.A[i], c.A[j]});
-  return cp.crossed || cp.r < c.R[i] + c.R[j] + skin;
-}
+constexpr int kLanes = 16;
+
+// Candidate pairs in blocks of lanes, decided by the spine distance: crossed or
+// r < R_i + R_j + skin, with the nearest image and the branch-free closest approach in a loop that
+// vectorises. (closest_points, the branchy form, may round a pair at the cut-off differently:
+// such a pair cannot touch before the list is rebuilt, and a pair that does not touch adds
+// nothing to any sum.) A cheap test of the centres comes first: pairs whose centres are further
+// apart than A_i + A_j + R_i + R_j + skin never enter the lanes. Kept pairs are appended in the
+// order offered.
+class PairDecider {
+ public:
+  PairDecider(const Configuration& c, double skin, std::vector<std::int32_t>& first,
+              std::vector<std::int32_t>& second)
+      : c_(c), frame_(c.box), skin_(skin), first_(first), second_(second) {}
+
+  void offer(std::size_t i, std::size_t j) {
+    double dx = c_.x[i] - c_.x[j], dy = c_.y[i] - c_.y[j];
+    frame_.nearest_image(dx, dy);
+    const double reach = c_.A[i] + c_.A[j] + c_.R[i] + c_.R[j] + skin_;
+    // Written into the next lane whatever the test says, which only decides whether the lane is
+    // taken (no branch to mispredict on about a third of the candidates).
+    const int k = m_;
+    l_.dx[k] = dx, l_.dy[k] = dy, l_.uxi[k] = c_.ux[i], l_.uyi[k] = c_.uy[i];
+    l_.uxj[k] = c_.ux[j], l_.uyj[k] = c_.uy[j], l_.Ai[k] = c_.A[i], l_.Aj[k] = c_.A[j];
+    l_.cut[k] = c_.R[i] + c_.R[j] + skin_;
+    i_[k] = std::int32_t(i), j_[k] = std::int32_t(j);
+    m_ += dx * dx + dy * dy < reach * reach;
+    if (m_ == kLanes) flush();
+  }
+
+  // Decides the pairs still waiting (call once after the last offer).
+  void flush() {
+    if (m_ == 0) return;
+    for (int k = m_; k < kLanes; ++k) {  // padding lanes repeat the first; not read back
+      l_.dx[k] = l_.dx[0], l_.dy[k] = l_.dy[0], l_.uxi[k] = l_.uxi[0], l_.uyi[k] = l_.uyi[0];
+      l_.uxj[k] = l_.uxj[0], l_.uyj[k] = l_.uyj[0], l_.Ai[k] = l_.Ai[0], l_.Aj[k] = l_.Aj[0];
+      l_.cut[k] = l_.cut[0];
+    }
+    decide(&l_, keep_);
+    for (int k = 0; k < m_; ++k)
+      if (keep_[k] != 0.0) first_.push_back(i_[k]), second_.push_back(j_[k]);
+    m_ = 0;
+  }
+
+ private:
+  struct Lanes {
+    alignas(64) double dx[kLanes], dy[kLanes], uxi[kLanes], uyi[kLanes];
+    alignas(64) double uxj[kLanes], uyj[kLanes], Ai[kLanes], Aj[kLanes], cut[kLanes];
+  };
+  static void decide(const Lanes* __restrict l, double* __restrict keep) {
+    for (int k = 0; k < kLanes; ++k) {
+      SpineApproach a;
+      a.find({l->dx[k], l->dy[k], l->uxi[k], l->uyi[k], l->uxj[k], l->uyj[k], l->Ai[k], l->Aj[k]});
+      keep[k] = (a.crossed | (a.r < l->cut[k])) ? 1.0 : 0.0;
+    }
+  }
+
+  const Configuration& c_;
+  const ImageFrame frame_;
+  const double skin_;
+  std::vector<std::int32_t>& first_;
+  std::vector<std::int32_t>& second_;
+  Lanes l_;
+  alignas(64) double keep_[kLanes];
+  std::int32_t i_[kLanes], j_[kLanes];
+  int m_ = 0;
+};
 
 }  // namespace
 
@@ -27,12 +84,10 @@ void brute_force_pairs(const Configuration& c, double skin, std::vector<std::int
                        std::vector<std::int32_t>& second) {
   first.clear();
   second.clear();
+  PairDecider decider(c, skin, first, second);
   for (std::size_t i = 0; i < c.size(); ++i)
-    for (std::size_t j = i + 1; j < c.size(); ++j)
-      if (within(c, i, j, skin)) {
-        first.push_back(static_cast<std::int32_t>(i));
-        second.push_back(static_cast<std::int32_t>(j));
-      }
+    for (std::size_t j = i + 1; j < c.size(); ++j) decider.offer(i, j);
+  decider.flush();
 }
 
 void NeighborList::build(const Configuration& c, double strain) {
@@ -100,6 +155,7 @@ void NeighborList::build_pairs(const Configuration& c) {
     cell_head_[cell] = static_cast<std::int32_t>(k);
   }
   const double shear = c.box.gamma * L;
+  PairDecider decider(c, skin_, first_, second_);
   for (std::size_t i = 0; i < n; ++i) {
     const int row_i = row_of(wy_[i]);
     for (int dr = -1; dr <= 1; ++dr) {
@@ -115,15 +171,12 @@ void NeighborList::build_pairs(const Configuration& c) {
       for (int k = 0; k < ncols; ++k) {
         const int col = ((c_lo + k) % nc + nc) % nc;
         for (int j = cell_head_[std::size_t(row) * nc + col]; j >= 0; j = cell_next_[j]) {
-          if (std::size_t(j) <= i) continue;
-          if (within(c, i, std::size_t(j), skin_)) {
-            first_.push_back(static_cast<std::int32_t>(i));
-            second_.push_back(j);
-          }
+          if (std::size_t(j) > i) decider.offer(i, std::size_t(j));
         }
       }
     }
   }
+  decider.flush();
   // The three rows are searched independently: sort each i's partners so the order (and hence
   // the force summation order) depends only on the configuration.
   std::size_t b = 0;
