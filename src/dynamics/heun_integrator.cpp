@@ -77,7 +77,7 @@ void HeunIntegrator::init_workspace() {
 
 // Sorts every per-particle array along the cell grid of `by` (the configuration the list is built
 // from next, in the new order): at the start of a step, or at the predictor, where the first
-// stage's forces and rates are carried along (the observer has seen them already).
+// stage's forces are carried along (the observer has seen them already).
 void HeunIntegrator::reorder(const Configuration& by) {
   const std::vector<std::int32_t> perm = cell_order(by, p_.skin);
   if (perm.empty()) return;
@@ -88,8 +88,7 @@ void HeunIntegrator::reorder(const Configuration& by) {
   gather(pred_, perm);
   gather(order_, perm);
   std::vector<double> s;
-  for (std::vector<double>* v :
-       {&dnx_, &dny_, &pdnx_, &pdny_, &f1_.fx, &f1_.fy, &f1_.tau, &k1_.vx, &k1_.vy, &k1_.w})
+  for (std::vector<double>* v : {&dnx_, &dny_, &pdnx_, &pdny_, &f1_.fx, &f1_.fy, &f1_.tau})
     gather(*v, perm, s);
   mob_ = Mobility::of(cfg_);  // a function of each particle's shape: the same bits as gathered
   have_motion_ = false;
@@ -140,9 +139,20 @@ inline double motion(double dnx, double dny, double A, double ux, double uy, dou
 // a position outside the box.
 constexpr int kBad = 1, kBigAngle = 2, kOut = 4;
 
-// Stage 1 after the first force evaluation, one pass: the rates k1 (dr/dt = gdot y xhat + F/Area,
-// dtheta/dt = host spin + tau/(I Area)), the predictor x* = x + dt k1 (unwrapped), the rotated
-// spines and each particle's motion for the second list check.
+// The rates of one particle: dr/dt = gdot y xhat + F/Area, dtheta/dt = host spin + tau/(I Area)
+// (compute_rates' expressions: the same bits). Stage 2 recomputes the stage-1 rates from the
+// stage-1 forces instead of reading them back: three arrays fewer to stream through memory.
+inline void rates_of(double gdot, double y, double ux, double uy, double fx, double fy, double tau,
+                     double inv_area, double inv_ia, double aniso, double& vx, double& vy,
+                     double& w) {
+  vx = gdot * y + fx * inv_area;
+  vy = fy * inv_area;
+  w = host_spin(gdot, aniso, ux, uy) + tau * inv_ia;
+}
+
+// Stage 1 after the first force evaluation, one pass: the rates k1, the predictor
+// x* = x + dt k1 (unwrapped), the rotated spines and each particle's motion for the second list
+// check.
 // The arrays do not overlap (restrict: the loop vectorises).
 int stage1(std::size_t n, double dt, double gdot, const double* __restrict x,
            const double* __restrict y, const double* __restrict ux, const double* __restrict uy,
@@ -150,15 +160,13 @@ int stage1(std::size_t n, double dt, double gdot, const double* __restrict x,
            const double* __restrict fx, const double* __restrict fy, const double* __restrict tau,
            const double* __restrict inv_area, const double* __restrict inv_ia,
            const double* __restrict aniso, const double* __restrict rx, const double* __restrict ry,
-           double* __restrict vx, double* __restrict vy, double* __restrict w,
            double* __restrict px, double* __restrict py, double* __restrict pux,
            double* __restrict puy, double* __restrict mot) {
   int bad = 0, big = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const double v1x = gdot * y[i] + fx[i] * inv_area[i];
-    const double v1y = fy[i] * inv_area[i];
-    const double w1 = host_spin(gdot, aniso[i], ux[i], uy[i]) + tau[i] * inv_ia[i];
-    vx[i] = v1x, vy[i] = v1y, w[i] = w1;
+    double v1x, v1y, w1;
+    rates_of(gdot, y[i], ux[i], uy[i], fx[i], fy[i], tau[i], inv_area[i], inv_ia[i], aniso[i], v1x,
+             v1y, w1);
     const double a = dt * w1;
     px[i] = x[i] + dt * v1x;
     py[i] = y[i] + dt * v1y;
@@ -176,14 +184,15 @@ int stage1(std::size_t n, double dt, double gdot, const double* __restrict x,
   return (bad ? kBad : 0) | (big ? kBigAngle : 0);
 }
 
-// Stage 2 after the second force evaluation, one pass: the rates k2 at the predictor, the
-// corrector x += h (k1 + k2) (h = dt/2) with theta and the non-affine displacements, the rotated
+// Stage 2 after the second force evaluation, one pass: the rates k1 again (from the stage-1
+// forces and the state as the step began) and k2 at the predictor, the corrector
+// x += h (k1 + k2) (h = dt/2) with theta and the non-affine displacements, the rotated
 // spines (into nux, nuy) and each particle's motion for the next step's first list check; whether
 // a position left the box (kOut).
 int stage2(std::size_t n, double h, double gdot, double L, const double* __restrict py,
            const double* __restrict pux, const double* __restrict puy, const double* __restrict A,
-           const double* __restrict v1x, const double* __restrict v1y, const double* __restrict w1,
-           const double* __restrict f1x, const double* __restrict f1y, const double* __restrict f2x,
+           const double* __restrict f1x, const double* __restrict f1y,
+           const double* __restrict tau1, const double* __restrict f2x,
            const double* __restrict f2y, const double* __restrict tau2,
            const double* __restrict inv_area, const double* __restrict inv_ia,
            const double* __restrict aniso, const double* __restrict rx, const double* __restrict ry,
@@ -194,12 +203,14 @@ int stage2(std::size_t n, double h, double gdot, double L, const double* __restr
   int bad = 0, big = 0, out = 0;
   const double half = 0.5 * L;
   for (std::size_t i = 0; i < n; ++i) {
-    const double v2x = gdot * py[i] + f2x[i] * inv_area[i];
-    const double v2y = f2y[i] * inv_area[i];
-    const double w2 = host_spin(gdot, aniso[i], pux[i], puy[i]) + tau2[i] * inv_ia[i];
-    const double xi = x[i] + h * (v1x[i] + v2x);
-    const double yi = y[i] + h * (v1y[i] + v2y);
-    const double dth = h * (w1[i] + w2);
+    double v1x, v1y, w1, v2x, v2y, w2;
+    rates_of(gdot, y[i], ux[i], uy[i], f1x[i], f1y[i], tau1[i], inv_area[i], inv_ia[i], aniso[i],
+             v1x, v1y, w1);
+    rates_of(gdot, py[i], pux[i], puy[i], f2x[i], f2y[i], tau2[i], inv_area[i], inv_ia[i], aniso[i],
+             v2x, v2y, w2);
+    const double xi = x[i] + h * (v1x + v2x);
+    const double yi = y[i] + h * (v1y + v2y);
+    const double dth = h * (w1 + w2);
     theta[i] += dth;
     angle[i] = dth;
     const double ddx = dnx[i] + h * (f1x[i] + f2x[i]) * inv_area[i];
@@ -332,12 +343,13 @@ void HeunIntegrator::step(StepObserver* obs) {
   pred_.box = cfg_.box;
   pred_.box.advance_strain(gdot * dt);
   const NeighborList::Reference& ref = nl_.reference();
-  int flags =
-      stage1(n, dt, gdot, cfg_.x.data(), cfg_.y.data(), cfg_.ux.data(), cfg_.uy.data(),
-             cfg_.A.data(), dnx_.data(), dny_.data(), f1_.fx.data(), f1_.fy.data(), f1_.tau.data(),
-             mob_.inv_area.data(), mob_.inv_inertia_area.data(), mob_.anisotropy.data(),
-             ref.ux.data(), ref.uy.data(), k1_.vx.data(), k1_.vy.data(), k1_.w.data(),
-             pred_.x.data(), pred_.y.data(), pred_.ux.data(), pred_.uy.data(), motion_.data());
+  int flags = stage1(n, dt, gdot, cfg_.x.data(), cfg_.y.data(), cfg_.ux.data(), cfg_.uy.data(),
+                     cfg_.A.data(), dnx_.data(), dny_.data(), f1_.fx.data(), f1_.fy.data(),
+                     f1_.tau.data(), mob_.inv_area.data(), mob_.inv_inertia_area.data(),
+                     mob_.anisotropy.data(), ref.ux.data(), ref.uy.data(), pred_.x.data(),
+                     pred_.y.data(), pred_.ux.data(), pred_.uy.data(), motion_.data());
+  // The stage-1 rates as arrays only where they are read: the observer, the error, the fix.
+  if (obs || flags) compute_rates(cfg_, f1_, mob_, gdot, k1_);
   if (flags & kBad) nonfinite_error(cfg_, dnx_, dny_, k1_, 1);
   if (flags & kBigAngle) {
     predicted_displacements();
@@ -376,12 +388,11 @@ void HeunIntegrator::step(StepObserver* obs) {
   // itself; the run stops here (the state is then already part-updated), naming the particle.
   const NeighborList::Reference& ref2 = nl_.reference();
   flags = stage2(n, 0.5 * dt, gdot, pred_.box.L, pred_.y.data(), pred_.ux.data(), pred_.uy.data(),
-                 cfg_.A.data(), k1_.vx.data(), k1_.vy.data(), k1_.w.data(), f1_.fx.data(),
-                 f1_.fy.data(), f2_.fx.data(), f2_.fy.data(), f2_.tau.data(), mob_.inv_area.data(),
-                 mob_.inv_inertia_area.data(), mob_.anisotropy.data(), ref2.ux.data(),
-                 ref2.uy.data(), cfg_.ux.data(), cfg_.uy.data(), cfg_.x.data(), cfg_.y.data(),
-                 cfg_.theta.data(), angle_.data(), dnx_.data(), dny_.data(), new_ux_.data(),
-                 new_uy_.data(), motion_.data());
+                 cfg_.A.data(), f1_.fx.data(), f1_.fy.data(), f1_.tau.data(), f2_.fx.data(),
+                 f2_.fy.data(), f2_.tau.data(), mob_.inv_area.data(), mob_.inv_inertia_area.data(),
+                 mob_.anisotropy.data(), ref2.ux.data(), ref2.uy.data(), cfg_.ux.data(),
+                 cfg_.uy.data(), cfg_.x.data(), cfg_.y.data(), cfg_.theta.data(), angle_.data(),
+                 dnx_.data(), dny_.data(), new_ux_.data(), new_uy_.data(), motion_.data());
   if (flags & kBad) {
     compute_rates(pred_, f2_, mob_, gdot, k2_);
     // The predictor's displacements were finite (stage 1 checks them): named by the predictor's
