@@ -8,6 +8,8 @@
 
 #include "sphero/core/atan2.hpp"
 #include "sphero/core/error.hpp"
+#include "sphero/core/lane_math.hpp"
+#include "sphero/core/log1p.hpp"
 #include "sphero/geometry/shape.hpp"
 #include "sphero/stats/jackknife.hpp"
 
@@ -43,21 +45,21 @@ std::complex<double> exp2i_of_arc(double l, double alpha) {
 //   D_1 = log((b - i)/(a - i)),  D_j = (w_b^(j-1) - w_a^(j-1)) / (1 - j),  w = 1/(u - i).
 // Both are free of cancellation: (b - i)/(a - i) = (1 + ab + i (b - a))/(1 + a^2) has its
 // argument in (0, pi) and modulus squared (1 + b^2)/(1 + a^2), so
-// log = atanh((b - a)(b + a)/(2 + a^2 + b^2)) + i atan2(b - a, 1 + ab) (the atanh argument is
-// exact to rounding however short the stretch; atan2_poly, as the contact ends), and
+// log = (1/2) log1p((b - a)(b + a)/(1 + a^2)) + i atan2(b - a, 1 + ab) (the log1p argument is
+// exact to rounding however short the stretch; log1p_poly and atan2_poly, which vectorise), and
 // w_b^n - w_a^n = -(b - a) w_a w_b S_n with S_n = sum_{p<n} w_b^p w_a^(n-1-p), so the length
 // divides out exactly and short stretches need no special treatment:
 //   D_2 / (b - a) = w_a w_b,  D_3 / (b - a) = w_a w_b (w_a + w_b) / 2.
 struct FlatOrders {
   double re[3], im[3];
 };
-inline FlatOrders flat_orders(double a, double b) {
+SPHERO_ALWAYS_INLINE FlatOrders flat_orders(double a, double b) {
   const double len = b - a, il = 1 / len;
   const double ia = 1 / (1 + a * a), ib = 1 / (1 + b * b);
   const double war = a * ia, wai = ia, wbr = b * ib, wbi = ib;
   const double wabr = war * wbr - wai * wbi, wabi = war * wbi + wai * wbr;
   // The terms without their C(k, j): (2i) D_1/len, (2i)^2 D_2/len, (2i)^3 D_3/len.
-  const double half_log = std::atanh((b - a) * (b + a) / (2 + a * a + b * b));
+  const double half_log = 0.5 * log1p_poly(len * (b + a) * ia);
   const double d1r = half_log * il, d1i = atan2_poly(len, 1 + a * b) * il;
   const double t1r = -2 * d1i, t1i = 2 * d1r;
   const double t2r = -4 * wabr, t2i = -4 * wabi;
@@ -253,9 +255,56 @@ void LocationSample::add_stretch(double lambda_lo, double lambda_hi, double w, d
   if (add_stretch_to(bins_, row_.data(), shares_, lambda_lo, lambda_hi, w, f)) flat_weight_ += w;
 }
 
+namespace {
+
+// The first pass of add_stretches: what add_stretch_to computes before it bins, for n stretches,
+// in a loop that vectorises (distinct arrays behind restrict): the stretch clamped to the flat
+// side (clamp_stretch), whether it is open, and the means of exp(i m vartheta) over it
+// (flat_orders of flat_u(b), flat_u(a); garbage for empty stretches, which are points).
+void prepare_stretches(std::size_t n, double fb, double fe, double alpha,
+                       const double* __restrict lambda_lo, const double* __restrict lambda_hi,
+                       double* __restrict a_out, double* __restrict b_out,
+                       double* __restrict open_out, double* __restrict z0, double* __restrict z1,
+                       double* __restrict z2, double* __restrict z3, double* __restrict z4,
+                       double* __restrict z5) {
+  const double last = next_down(fe);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double lo = lambda_lo[k], hi = lambda_hi[k];
+    const double a = lane::clamp(hi < lo ? hi : lo, fb, fe);
+    const double b = lane::clamp(hi < lo ? lo : hi, fb, fe);
+    const bool open = b > a;
+    a_out[k] = open ? a : (a < last ? a : last);
+    b_out[k] = b;
+    open_out[k] = open ? 1.0 : 0.0;
+    const FlatOrders o = flat_orders(alpha - (b - kHalfPi), alpha - (a - kHalfPi));
+    z0[k] = o.re[0], z1[k] = o.im[0], z2[k] = o.re[1], z3[k] = o.im[1];
+    z4[k] = o.re[2], z5[k] = o.im[2];
+  }
+}
+
+}  // namespace
+
 void LocationSample::add_stretches(std::size_t n, const double* lambda_lo, const double* lambda_hi,
                                    const double* f, double w) {
-  for (std::size_t k = 0; k < n; ++k) add_stretch(lambda_lo[k], lambda_hi[k], w, f[k]);
+  // The maths first (prepare_stretches), then the binning in order: the bits of add_stretch one
+  // by one.
+  StretchScratch& t = stretch_scratch_;
+  for (std::vector<double>* v : {&t.a, &t.b, &t.open}) v->resize(n);
+  for (std::vector<double>& v : t.z) v.resize(n);
+  prepare_stretches(n, bins_.flat_begin(), bins_.flat_end(), bins_.alpha(), lambda_lo, lambda_hi,
+                    t.a.data(), t.b.data(), t.open.data(), t.z[0].data(), t.z[1].data(),
+                    t.z[2].data(), t.z[3].data(), t.z[4].data(), t.z[5].data());
+  for (std::size_t k = 0; k < n; ++k) {
+    const double a = t.a[k];
+    if (t.open[k] != 0.0) {
+      const Orders z = {{{t.z[0][k], t.z[1][k]}, {t.z[2][k], t.z[3][k]}, {t.z[4][k], t.z[5][k]}}};
+      add_stretch_row(bins_, row_.data(), shares_, a, t.b[k], z, w, f[k]);
+      flat_weight_ += w;
+    } else if (add_point_to(bins_, row_.data(), a,
+                            orders_of(exp2i_of_arc(bins_.fold(a), bins_.alpha())), w, f[k])) {
+      flat_weight_ += w;
+    }
+  }
 }
 
 double LocationSample::weight() const {

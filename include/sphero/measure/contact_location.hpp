@@ -158,6 +158,11 @@ class LocationSample {
   std::vector<double> row_;
   double flat_weight_ = 0;
   std::vector<double> shares_;  // scratch of add_stretch
+  // Scratch of add_stretches: clamped ends, whether open, the six parts of the three means.
+  struct StretchScratch {
+    std::vector<double> a, b, open;
+    std::array<std::vector<double>, 6> z;
+  } stretch_scratch_;
 };
 
 // Accumulates contact locations over samples: per sample, add_sample (one LocationSample, or the
@@ -199,6 +204,11 @@ class ContactLocationHistogram {
   std::size_t nb_;
   BlockRows blocks_;            // per-block sums (errors)
   std::vector<double> shares_;  // scratch of add_stretch
+  // Scratch of add_stretches: clamped ends, whether open, the six parts of the three means.
+  struct StretchScratch {
+    std::vector<double> a, b, open;
+    std::array<std::vector<double>, 6> z;
+  } stretch_scratch_;
 };
 
 }  // namespace sphero
