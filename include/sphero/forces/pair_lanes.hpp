@@ -6,7 +6,7 @@
 
 namespace sphero {
 
-inline constexpr int kPairLanes = 16;
+inline constexpr int kPairLanes = 32;
 
 // Particle data of the pairs of a block: lane k holds pair k (i and j).
 struct PairLanesIn {
