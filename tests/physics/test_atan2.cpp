@@ -12,23 +12,13 @@
 
 #include "rng.hpp"
 #include "sphero/core/atan2.hpp"
+#include "ulps.hpp"
 
 namespace sphero {
 namespace {
 
-// The doubles between a and b (same sign assumed by the ordering below).
-std::int64_t ordered(double v) {
-  std::int64_t i;
-  std::memcpy(&i, &v, sizeof i);
-  return i < 0 ? std::numeric_limits<std::int64_t>::min() - i : i;
-}
-std::int64_t ulps(double a, double b) {
-  const std::int64_t d = ordered(a) - ordered(b);
-  return d < 0 ? -d : d;
-}
-bool same_bits(double a, double b) {
-  return std::memcmp(&a, &b, sizeof a) == 0;
-}
+using test::same_bits;
+using test::ulps;
 
 // Worst ulp distance over (y, x) pairs; ASSERTs signs and zeros exactly.
 std::int64_t worst_ulps(const std::vector<double>& ys, const std::vector<double>& xs) {
