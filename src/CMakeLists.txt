@@ -15,6 +15,7 @@ add_library(sphero_physics STATIC ${SPHERO_PHYSICS_SOURCES})
 target_include_directories(sphero_physics PUBLIC
   ${PROJECT_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(sphero_physics PUBLIC sphero_flags Eigen3::Eigen)
+add_dependencies(sphero_physics sphero_git_version)
 # GCC's basic-block vectoriser turns complex products (a b - c d, a d + c b) into fused
 # multiply-add/subtract instructions even with -ffp-contract=off (GCC 12). The contact-location
 # sums (exp(i m vartheta) of points and stretches) are complex products inlined into several
