@@ -24,11 +24,9 @@ void rates(std::size_t n, double gdot, const double* __restrict y, const double*
            const double* __restrict tau, const double* __restrict inv_area,
            const double* __restrict inv_ia, const double* __restrict aniso, double* __restrict vx,
            double* __restrict vy, double* __restrict w) {
-  for (std::size_t i = 0; i < n; ++i) {
-    vx[i] = gdot * y[i] + fx[i] * inv_area[i];
-    vy[i] = fy[i] * inv_area[i];
-    w[i] = host_spin(gdot, aniso[i], ux[i], uy[i]) + tau[i] * inv_ia[i];
-  }
+  for (std::size_t i = 0; i < n; ++i)
+    rates_of(gdot, y[i], ux[i], uy[i], fx[i], fy[i], tau[i], inv_area[i], inv_ia[i], aniso[i],
+             vx[i], vy[i], w[i]);
 }
 
 }  // namespace

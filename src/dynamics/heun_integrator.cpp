@@ -139,17 +139,6 @@ inline double motion(double dnx, double dny, double A, double ux, double uy, dou
 // a position outside the box.
 constexpr int kBad = 1, kBigAngle = 2, kOut = 4;
 
-// The rates of one particle: dr/dt = gdot y xhat + F/Area, dtheta/dt = host spin + tau/(I Area)
-// (compute_rates' expressions: the same bits). Stage 2 recomputes the stage-1 rates from the
-// stage-1 forces instead of reading them back: three arrays fewer to stream through memory.
-inline void rates_of(double gdot, double y, double ux, double uy, double fx, double fy, double tau,
-                     double inv_area, double inv_ia, double aniso, double& vx, double& vy,
-                     double& w) {
-  vx = gdot * y + fx * inv_area;
-  vy = fy * inv_area;
-  w = host_spin(gdot, aniso, ux, uy) + tau * inv_ia;
-}
-
 // Stage 1 after the first force evaluation, one pass: the rates k1, the predictor
 // x* = x + dt k1 (unwrapped), the rotated spines and each particle's motion for the second list
 // check.
@@ -184,8 +173,9 @@ int stage1(std::size_t n, double dt, double gdot, const double* __restrict x,
   return (bad ? kBad : 0) | (big ? kBigAngle : 0);
 }
 
-// Stage 2 after the second force evaluation, one pass: the rates k1 again (from the stage-1
-// forces and the state as the step began) and k2 at the predictor, the corrector
+// Stage 2 after the second force evaluation, one pass: the rates k1 again (rates_of from the
+// stage-1 forces and the state as the step began: the bits of stage 1, and three arrays fewer to
+// stream than reading them back) and k2 at the predictor, the corrector
 // x += h (k1 + k2) (h = dt/2) with theta and the non-affine displacements, the rotated
 // spines (into nux, nuy) and each particle's motion for the next step's first list check; whether
 // a position left the box (kOut).

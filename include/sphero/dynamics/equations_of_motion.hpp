@@ -24,6 +24,17 @@ inline double host_spin(double gdot, double e, double ux, double uy) {
   return -0.5 * gdot * (1.0 - e * (ux * ux - uy * uy));
 }
 
+// The rates of one particle: dr/dt = gdot y xhat + F/Area, dtheta/dt = host spin + tau/(I Area).
+// compute_rates and the integrator's fused passes both run this, so their rates have the same
+// bits.
+inline void rates_of(double gdot, double y, double ux, double uy, double fx, double fy, double tau,
+                     double inv_area, double inv_ia, double aniso, double& vx, double& vy,
+                     double& w) {
+  vx = gdot * y + fx * inv_area;
+  vy = fy * inv_area;
+  w = host_spin(gdot, aniso, ux, uy) + tau * inv_ia;
+}
+
 struct Rates {
   std::vector<double> vx, vy, w;  // dr/dt and dtheta/dt
   void resize(std::size_t n) { vx.resize(n), vy.resize(n), w.resize(n); }
