@@ -88,18 +88,6 @@ double next_down(double x) {
   return x;
 }
 
-// The stretch [a, b] clamped to the flat side; false if it is empty (then a point at a, moved
-// off the far end of the flat side so that it lands in its last bin).
-bool clamp_stretch(const LocationBins& bins, double lambda_lo, double lambda_hi, double& a,
-                   double& b) {
-  const double fb = bins.flat_begin(), fe = bins.flat_end();
-  a = std::clamp(std::min(lambda_lo, lambda_hi), fb, fe);
-  b = std::clamp(std::max(lambda_lo, lambda_hi), fb, fe);
-  if (b > a) return true;
-  a = std::min(a, next_down(fe));
-  return false;
-}
-
 // Adds the totals of one contact to row r: W, F, Z_m, points.
 void add_totals(double* r, std::size_t nb, const Orders& z, double w, double f) {
   r[2 * nb] += w;
@@ -146,24 +134,50 @@ void add_stretch_row(const LocationBins& bins, double* r, std::vector<double>& s
   add_totals(r, nb, z, w, f);
 }
 
-// u = x/R of the arc coordinate lambda on the (folded, upper) flat side: u runs opposite to
-// lambda.
-double flat_u(const LocationBins& bins, double lambda) {
-  return bins.alpha() - (lambda - kHalfPi);
+// What a stretch contact needs before it is binned, for n stretches in a loop that vectorises
+// (distinct arrays behind restrict): the stretch [a, b] clamped to the flat side and whether it is
+// open (b > a; an empty one is a point at a, moved off the far end of the flat side so that it
+// lands in its last bin), and the means of exp(i m vartheta) over it (flat_orders of u = x/R at
+// b and a, u running opposite to lambda; garbage for empty stretches, which never read them).
+void prepare_stretches(std::size_t n, double fb, double fe, double alpha,
+                       const double* __restrict lambda_lo, const double* __restrict lambda_hi,
+                       double* __restrict a_out, double* __restrict b_out,
+                       double* __restrict open_out, double* __restrict z0, double* __restrict z1,
+                       double* __restrict z2, double* __restrict z3, double* __restrict z4,
+                       double* __restrict z5) {
+  const double last = next_down(fe);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double lo = lambda_lo[k], hi = lambda_hi[k];
+    const double a = lane::clamp(hi < lo ? hi : lo, fb, fe);
+    const double b = lane::clamp(hi < lo ? lo : hi, fb, fe);
+    const bool open = b > a;
+    a_out[k] = open ? a : (a < last ? a : last);
+    b_out[k] = b;
+    open_out[k] = open ? 1.0 : 0.0;
+    const FlatOrders o = flat_orders(alpha - (b - kHalfPi), alpha - (a - kHalfPi));
+    z0[k] = o.re[0], z1[k] = o.im[0], z2[k] = o.re[1], z3[k] = o.im[1];
+    z4[k] = o.re[2], z5[k] = o.im[2];
+  }
 }
 
-// A stretch contact into row r (shares: scratch); returns whether it lies on the flat side.
+// A prepared stretch (prepare_stretches) into row r (shares: scratch); returns whether it lies on
+// the flat side.
+bool bin_stretch(const LocationBins& bins, double* r, std::vector<double>& shares, double a,
+                 double b, bool open, const double* z, double w, double f) {
+  if (!open)  // a point on the flat side
+    return add_point_to(bins, r, a, orders_of(exp2i_of_arc(bins.fold(a), bins.alpha())), w, f);
+  add_stretch_row(bins, r, shares, a, b, {{{z[0], z[1]}, {z[2], z[3]}, {z[4], z[5]}}}, w, f);
+  return true;
+}
+
+// A stretch contact into row r (shares: scratch); returns whether it lies on the flat side. The
+// same two functions as add_stretches, for one stretch.
 bool add_stretch_to(const LocationBins& bins, double* r, std::vector<double>& shares,
                     double lambda_lo, double lambda_hi, double w, double f) {
-  double a, b;
-  if (!clamp_stretch(bins, lambda_lo, lambda_hi, a, b)) {
-    // A point on the flat side.
-    return add_point_to(bins, r, a, orders_of(exp2i_of_arc(bins.fold(a), bins.alpha())), w, f);
-  }
-  const FlatOrders z = flat_orders(flat_u(bins, b), flat_u(bins, a));
-  add_stretch_row(bins, r, shares, a, b,
-                  {{{z.re[0], z.im[0]}, {z.re[1], z.im[1]}, {z.re[2], z.im[2]}}}, w, f);
-  return true;
+  double a, b, open, z[6];
+  prepare_stretches(1, bins.flat_begin(), bins.flat_end(), bins.alpha(), &lambda_lo, &lambda_hi, &a,
+                    &b, &open, &z[0], &z[1], &z[2], &z[3], &z[4], &z[5]);
+  return bin_stretch(bins, r, shares, a, b, open != 0.0, z, w, f);
 }
 
 }  // namespace
@@ -255,39 +269,10 @@ void LocationSample::add_stretch(double lambda_lo, double lambda_hi, double w, d
   if (add_stretch_to(bins_, row_.data(), shares_, lambda_lo, lambda_hi, w, f)) flat_weight_ += w;
 }
 
-namespace {
-
-// The first pass of add_stretches: what add_stretch_to computes before it bins, for n stretches,
-// in a loop that vectorises (distinct arrays behind restrict): the stretch clamped to the flat
-// side (clamp_stretch), whether it is open, and the means of exp(i m vartheta) over it
-// (flat_orders of flat_u(b), flat_u(a); garbage for empty stretches, which are points).
-void prepare_stretches(std::size_t n, double fb, double fe, double alpha,
-                       const double* __restrict lambda_lo, const double* __restrict lambda_hi,
-                       double* __restrict a_out, double* __restrict b_out,
-                       double* __restrict open_out, double* __restrict z0, double* __restrict z1,
-                       double* __restrict z2, double* __restrict z3, double* __restrict z4,
-                       double* __restrict z5) {
-  const double last = next_down(fe);
-  for (std::size_t k = 0; k < n; ++k) {
-    const double lo = lambda_lo[k], hi = lambda_hi[k];
-    const double a = lane::clamp(hi < lo ? hi : lo, fb, fe);
-    const double b = lane::clamp(hi < lo ? lo : hi, fb, fe);
-    const bool open = b > a;
-    a_out[k] = open ? a : (a < last ? a : last);
-    b_out[k] = b;
-    open_out[k] = open ? 1.0 : 0.0;
-    const FlatOrders o = flat_orders(alpha - (b - kHalfPi), alpha - (a - kHalfPi));
-    z0[k] = o.re[0], z1[k] = o.im[0], z2[k] = o.re[1], z3[k] = o.im[1];
-    z4[k] = o.re[2], z5[k] = o.im[2];
-  }
-}
-
-}  // namespace
-
 void LocationSample::add_stretches(std::size_t n, const double* lambda_lo, const double* lambda_hi,
                                    const double* f, double w) {
-  // The maths first (prepare_stretches), then the binning in order: the bits of add_stretch one
-  // by one.
+  // The maths for all first (prepare_stretches), then the binning in order (bin_stretch): the
+  // bits of add_stretch one by one.
   StretchScratch& t = stretch_scratch_;
   for (std::vector<double>* v : {&t.a, &t.b, &t.open}) v->resize(n);
   for (std::vector<double>& v : t.z) v.resize(n);
@@ -295,15 +280,9 @@ void LocationSample::add_stretches(std::size_t n, const double* lambda_lo, const
                     t.a.data(), t.b.data(), t.open.data(), t.z[0].data(), t.z[1].data(),
                     t.z[2].data(), t.z[3].data(), t.z[4].data(), t.z[5].data());
   for (std::size_t k = 0; k < n; ++k) {
-    const double a = t.a[k];
-    if (t.open[k] != 0.0) {
-      const Orders z = {{{t.z[0][k], t.z[1][k]}, {t.z[2][k], t.z[3][k]}, {t.z[4][k], t.z[5][k]}}};
-      add_stretch_row(bins_, row_.data(), shares_, a, t.b[k], z, w, f[k]);
+    const double z[6] = {t.z[0][k], t.z[1][k], t.z[2][k], t.z[3][k], t.z[4][k], t.z[5][k]};
+    if (bin_stretch(bins_, row_.data(), shares_, t.a[k], t.b[k], t.open[k] != 0.0, z, w, f[k]))
       flat_weight_ += w;
-    } else if (add_point_to(bins_, row_.data(), a,
-                            orders_of(exp2i_of_arc(bins_.fold(a), bins_.alpha())), w, f[k])) {
-      flat_weight_ += w;
-    }
   }
 }
 
