@@ -284,6 +284,39 @@ TEST(SpineDistance, RandomPairsAgainstIndependentMinimisation) {
 
 // Dense sampling: no pair of sample points on the two spines is closer than r (to rounding), and
 // the closest sample pair comes within the sampling resolution of r.
+// The branch-free SpineApproach (the pair law's and the neighbour list's) against the same
+// independent minimisation and crossing test, and against closest_points: the same crossing
+// decision away from exact touching, the distance to rounding, w = P_i - P_j from its s and t.
+TEST(SpineApproach, RandomPairsAgainstIndependentMinimisationAndClosestPoints) {
+  test::Rng rng(25);
+  int crossed = 0, apart = 0;
+  for (int k = 0; k < 6000; ++k) {
+    const SpinePair p = test::random_spine_pair(rng);
+    SpineApproach a;
+    a.find(p);
+    double margin;
+    const bool ref_cross = test::naive_crossed(p, &margin);
+    if (margin < 1e-9) continue;  // touching to rounding: either decision is right
+    ASSERT_EQ(a.crossed, ref_cross) << "k=" << k;
+    ASSERT_EQ(a.crossed, closest_points(p).crossed) << "k=" << k;
+    if (a.crossed) {
+      ++crossed;
+      continue;
+    }
+    ++apart;
+    const test::NaiveClosest ref = test::naive_closest(p);
+    EXPECT_NEAR(a.r, ref.r, 1e-10) << "k=" << k;
+    EXPECT_NEAR(a.r, closest_points(p).r, 1e-13) << "k=" << k;
+    EXPECT_LE(std::abs(a.s), p.Ai);
+    EXPECT_LE(std::abs(a.t), p.Aj);
+    EXPECT_NEAR(a.wx, p.dx + a.s * p.uix - a.t * p.ujx, 1e-13) << "k=" << k;
+    EXPECT_NEAR(a.wy, p.dy + a.s * p.uiy - a.t * p.ujy, 1e-13) << "k=" << k;
+    EXPECT_NEAR(a.r, std::hypot(a.wx, a.wy), 1e-13) << "k=" << k;
+  }
+  EXPECT_GT(crossed, 300);
+  EXPECT_GT(apart, 3000);
+}
+
 TEST(SpineDistance, DenseSamplingBoundsTheDistance) {
   test::Rng rng(25);
   for (int k = 0; k < 200; ++k) {
