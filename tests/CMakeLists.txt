@@ -31,6 +31,13 @@ sphero_add_tests(io sphero_io unit)
 sphero_add_tests(app sphero_app unit)
 sphero_add_tests(validation sphero_app validation)
 
+# The build-time code version of the provenance (cmake/WriteGitVersion.cmake).
+find_package(Git QUIET)
+add_test(NAME Provenance.GitVersionHeaderFollowsTheSourceTree
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}
+    -DGIT_EXECUTABLE=${GIT_EXECUTABLE} -P ${CMAKE_CURRENT_SOURCE_DIR}/build/test_git_version.cmake)
+set_tests_properties(Provenance.GitVersionHeaderFollowsTheSourceTree PROPERTIES LABELS unit)
+
 # The jobs/ scripts on a real one-node SLURM that the test installs (apt-get, when missing) and
 # starts on loopback; it is skipped (exit 77) where that cannot be done. It takes minutes, so it
 # is labelled "validation" as well as "slurm": the default suite (ctest -LE validation) leaves it
