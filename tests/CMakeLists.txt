@@ -35,7 +35,7 @@ sphero_add_tests(validation sphero_app validation)
 find_package(Git QUIET)
 add_test(NAME Provenance.GitVersionHeaderFollowsTheSourceTree
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}
-    -DGIT_EXECUTABLE=${GIT_EXECUTABLE} -P ${CMAKE_CURRENT_SOURCE_DIR}/build/test_git_version.cmake)
+    -DGIT_EXECUTABLE=${GIT_EXECUTABLE} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/test_git_version.cmake)
 set_tests_properties(Provenance.GitVersionHeaderFollowsTheSourceTree PROPERTIES LABELS unit)
 
 # The jobs/ scripts on a real one-node SLURM that the test installs (apt-get, when missing) and
