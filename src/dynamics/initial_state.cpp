@@ -66,7 +66,7 @@ namespace {
 // have a contact that deep are evaluated a second time (by the contact law, on top of the fast
 // kernel).
 void relaxation_forces(const Configuration& c, const NeighborList& nl, ForceResult& f) {
-  compute_forces(c, nl, KernelKind::Fast, Extras::Yes, f);
+  compute_forces(c, nl, KernelKind::Fast, Extras::Gaps, f);
   if (f.crossed()) return;
   const std::vector<std::int32_t>& first = nl.first();
   const std::vector<std::int32_t>& second = nl.second();

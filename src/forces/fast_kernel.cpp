@@ -29,43 +29,51 @@ struct alignas(32) Accum {
   double fx, fy, tau, pad;
 };
 
-// The extras of a block of ordinary lanes, in pair order without branches on the sums: a lane
-// that does not touch has en = 0 and fx = fy = 0 (as +-0), and adding a zero leaves a sum that is
-// never -0 unchanged, so the bits equal those of adding the touching lanes only.
-inline void add_extras(const PairLanesIn& l, const PairLanesOut& lo, const std::int32_t* fi,
-                       const std::int32_t* se, ForceResult& out) {
-  constexpr double kInf = std::numeric_limits<double>::infinity();
+#if defined(__AVX512F__)
+// GCC 12 reports the _mm512_undefined_pd() inside some intrinsics as maybe uninitialised.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// The extras of a block of ordinary lanes. The sums in pair order without branches: a lane that
+// does not touch has en = 0 and fx = fy = 0 (as +-0), and adding a zero leaves a sum that is
+// never -0 unchanged, so the bits equal those of adding the touching lanes only. The counts and
+// the minimum of r/d do not depend on the order: whole vectors (lanes apart have r/d = inf). The
+// per-particle gaps, only when asked for, lane by lane (a chain through memory where a particle
+// repeats).
+inline void add_extras(const PairLanesOut& lo, const std::int32_t* fi, const std::int32_t* se,
+                       bool gaps, ForceResult& out) {
   double en = out.energy, wxx = out.wxx, wxy = out.wxy, wyx = out.wyx, wyy = out.wyy;
-  double min_rod = out.min_r_over_d;
-  long long contacts = 0, deep = 0;
-  double* gap = out.min_gap.data();
   for (int k = 0; k < kBlock; ++k) {
-    const bool touch = lo.touch[k] != 0.0;
     en += lo.en[k];
     wxx += lo.dx[k] * lo.fx[k];
     wxy += lo.dx[k] * lo.fy[k];
     wyx += lo.dy[k] * lo.fx[k];
     wyy += lo.dy[k] * lo.fy[k];
-    const double r = touch ? lo.r[k] : kInf;
-    const double rod = r / (l.Ri[k] + l.Rj[k]);
-    contacts += touch;
-    deep += rod < 0.05;
-    min_rod = rod < min_rod ? rod : min_rod;
+  }
+  out.energy = en, out.wxx = wxx, out.wxy = wxy, out.wyx = wyx, out.wyy = wyy;
+  const __m512d zero = _mm512_setzero_pd(), deep = _mm512_set1_pd(0.05);
+  __m512d min_rod = _mm512_set1_pd(out.min_r_over_d);
+  int contacts = 0, deep_contacts = 0;
+  for (int g = 0; g < kBlock; g += 8) {
+    const __m512d rod = _mm512_load_pd(lo.rod + g);
+    contacts += __builtin_popcount(_mm512_cmpneq_pd_mask(_mm512_load_pd(lo.touch + g), zero));
+    deep_contacts += __builtin_popcount(_mm512_cmp_pd_mask(rod, deep, _CMP_LT_OQ));
+    min_rod = _mm512_min_pd(rod, min_rod);  // the second operand where either is NaN
+  }
+  out.min_r_over_d = _mm512_reduce_min_pd(min_rod);
+  out.contacts += contacts;
+  out.deep_contacts += deep_contacts;
+  if (!gaps) return;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  double* gap = out.min_gap.data();
+  for (int k = 0; k < kBlock; ++k) {
+    const double r = lo.touch[k] != 0.0 ? lo.r[k] : kInf;
     double& gi = gap[fi[k]];
     gi = r < gi ? r : gi;
     double& gj = gap[se[k]];
     gj = r < gj ? r : gj;
   }
-  out.energy = en, out.wxx = wxx, out.wxy = wxy, out.wyx = wyx, out.wyy = wyy;
-  out.min_r_over_d = min_rod;
-  out.contacts += contacts;
-  out.deep_contacts += deep;
 }
 
-#if defined(__AVX512F__)
-// GCC 12 reports the _mm512_undefined_pd() inside some intrinsics as maybe uninitialised.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 // Loads the 64-byte records of 8 particles and transposes them (8x8, the two pad rows dropped)
 // into 8 lanes of the lane arrays: whole-vector stores, so the compute loop's vector loads are
 // forwarded (scalar stores read back as a vector stall on store forwarding).
@@ -187,7 +195,7 @@ inline void scatter8(Accum* acc, const std::int32_t* fi, const std::int32_t* se,
 }  // namespace
 
 void fast_forces(const Configuration& c, const std::int32_t* first, const std::int32_t* second,
-                 std::size_t npairs, bool extras, ForceResult& out) {
+                 std::size_t npairs, bool extras, bool gaps, ForceResult& out) {
   const std::size_t n = c.size();
   thread_local std::vector<Packed> packed;
   packed.resize(n);
@@ -244,7 +252,7 @@ void fast_forces(const Configuration& c, const std::int32_t* first, const std::i
         for (int g = 0; g < kBlock; g += 8)
           scatter8(acc.data(), first + b + g, second + b + g, lo.fx + g, lo.fy + g, lo.ti + g,
                    lo.tj + g);
-        if (extras) add_extras(l, lo, first + b, second + b, out);
+        if (extras) add_extras(lo, first + b, second + b, gaps, out);
         continue;
       }
     }
@@ -288,8 +296,8 @@ void fast_forces(const Configuration& c, const std::int32_t* first, const std::i
         const double rod = r / (l.Ri[k] + l.Rj[k]);
         if (rod < 0.05) ++out.deep_contacts;
         if (rod < out.min_r_over_d) out.min_r_over_d = rod;
-        if (r < out.min_gap[i]) out.min_gap[i] = r;
-        if (r < out.min_gap[j]) out.min_gap[j] = r;
+        if (gaps && r < out.min_gap[i]) out.min_gap[i] = r;
+        if (gaps && r < out.min_gap[j]) out.min_gap[j] = r;
       }
     }
   }

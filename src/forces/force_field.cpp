@@ -17,12 +17,15 @@ void compute_forces(const Configuration& c, const std::vector<std::int32_t>& fir
   out.contacts = out.deep_contacts = 0;
   out.min_r_over_d = std::numeric_limits<double>::infinity();
   out.crossed_i = out.crossed_j = -1;
-  const bool ex = extras == Extras::Yes;
-  if (ex) out.min_gap.assign(c.size(), std::numeric_limits<double>::infinity());
-  if (kernel == KernelKind::Reference)
-    detail::reference_forces(c, first.data(), second.data(), first.size(), ex, out);
+  const bool ex = extras != Extras::No, gaps = extras == Extras::Gaps;
+  if (gaps)
+    out.min_gap.assign(c.size(), std::numeric_limits<double>::infinity());
   else
-    detail::fast_forces(c, first.data(), second.data(), first.size(), ex, out);
+    out.min_gap.clear();
+  if (kernel == KernelKind::Reference)
+    detail::reference_forces(c, first.data(), second.data(), first.size(), ex, gaps, out);
+  else
+    detail::fast_forces(c, first.data(), second.data(), first.size(), ex, gaps, out);
 }
 
 void compute_forces(const Configuration& c, const NeighborList& nl, KernelKind kernel,

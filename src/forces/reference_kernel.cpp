@@ -6,7 +6,7 @@
 namespace sphero::detail {
 
 void reference_forces(const Configuration& c, const std::int32_t* first, const std::int32_t* second,
-                      std::size_t npairs, bool extras, ForceResult& out) {
+                      std::size_t npairs, bool extras, bool gaps, ForceResult& out) {
   const ImageFrame frame(c.box);
   for (std::size_t k = 0; k < npairs; ++k) {
     const std::size_t i = first[k], j = second[k];
@@ -46,8 +46,8 @@ void reference_forces(const Configuration& c, const std::int32_t* first, const s
       const double rod = ct.r / ct.d;
       if (rod < 0.05) ++out.deep_contacts;
       if (rod < out.min_r_over_d) out.min_r_over_d = rod;
-      if (ct.r < out.min_gap[i]) out.min_gap[i] = ct.r;
-      if (ct.r < out.min_gap[j]) out.min_gap[j] = ct.r;
+      if (gaps && ct.r < out.min_gap[i]) out.min_gap[i] = ct.r;
+      if (gaps && ct.r < out.min_gap[j]) out.min_gap[j] = ct.r;
     }
   }
 }

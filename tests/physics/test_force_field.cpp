@@ -20,7 +20,7 @@ namespace {
 using Pairs = std::vector<std::int32_t>;
 
 ForceResult forces(const Configuration& c, const Pairs& a, const Pairs& b, KernelKind k,
-                   Extras e = Extras::Yes) {
+                   Extras e = Extras::Gaps) {
   ForceResult r;
   compute_forces(c, a, b, k, e, r);
   return r;
@@ -120,6 +120,11 @@ TEST_P(KernelsAgree, FastMatchesReferenceOnDenseRandomConfigurations) {
       EXPECT_EQ(without.fx, with.fx);
       EXPECT_EQ(without.fy, with.fy);
       EXPECT_EQ(without.tau, with.tau);
+      // The sample's extras: the same sums and counts as with the gaps, and no gaps.
+      ForceResult sums = forces(c, a, b, kind, Extras::Yes);
+      EXPECT_TRUE(sums.min_gap.empty());
+      sums.min_gap = with.min_gap;
+      expect_same_bits(with, sums, "extras without gaps");
     }
     // Over a neighbour list (different pair order: rounding only).
     NeighborList nl(0.3);
@@ -145,8 +150,12 @@ TEST(ForceField, AReusedResultHoldsNothingOfItsLastEvaluation) {
     reused.fx.assign(n + 7, std::nan(""));
     reused.fy.assign(n / 2, 1e300);
     reused.tau.assign(n, -1.0);
-    compute_forces(c, a, b, kind, Extras::Yes, reused);
+    reused.min_gap.assign(n, -2.0);
+    compute_forces(c, a, b, kind, Extras::Gaps, reused);
     expect_same_bits(fresh, reused, kind == KernelKind::Fast ? "fast, reused" : "ref, reused");
+    // Gaps not asked for: none left from the last evaluation either.
+    compute_forces(c, a, b, kind, Extras::Yes, reused);
+    EXPECT_TRUE(reused.min_gap.empty());
   }
 }
 

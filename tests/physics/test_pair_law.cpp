@@ -104,6 +104,7 @@ TEST(PairLaw, ScalarAndBlockPathsGiveTheSameBitsForEveryGeometry) {
         ASSERT_EQ(out.flag[k], flag) << b + k;
         ASSERT_EQ(out.touch[k] != 0.0, law.touching) << b + k;
         EXPECT_TRUE(same_bits(out.r[k], law.r)) << b + k;
+        EXPECT_TRUE(same_bits(out.rod[k], law.touching ? law.r / law.d : INFINITY)) << b + k;
         EXPECT_TRUE(same_bits(out.fx[k], law.fx)) << b + k;
         EXPECT_TRUE(same_bits(out.fy[k], law.fy)) << b + k;
         EXPECT_TRUE(same_bits(out.ti[k], law.torque_i)) << b + k;
@@ -191,7 +192,7 @@ TEST(PairLaw, FastKernelGivesTheBitsOfTheReferenceKernelPairByPair) {
       first.push_back(std::int32_t(i));
       second.push_back(std::int32_t(j));
     }
-    for (const Extras e : {Extras::No, Extras::Yes}) {
+    for (const Extras e : {Extras::No, Extras::Yes, Extras::Gaps}) {
       ForceResult ref, fast;
       compute_forces(c, first, second, KernelKind::Reference, e, ref);
       compute_forces(c, first, second, KernelKind::Fast, e, fast);
@@ -211,7 +212,9 @@ TEST(PairLaw, FastKernelGivesTheBitsOfTheReferenceKernelPairByPair) {
       EXPECT_EQ(ref.contacts, fast.contacts);
       EXPECT_EQ(ref.deep_contacts, fast.deep_contacts);
       EXPECT_TRUE(same_bits(ref.min_r_over_d, fast.min_r_over_d));
-      for (std::size_t p = 0; p < c.size(); ++p)
+      ASSERT_EQ(ref.min_gap.size(), e == Extras::Gaps ? c.size() : 0);
+      ASSERT_EQ(fast.min_gap.size(), ref.min_gap.size());
+      for (std::size_t p = 0; p < ref.min_gap.size(); ++p)
         ASSERT_TRUE(same_bits(ref.min_gap[p], fast.min_gap[p])) << p;
     }
   }

@@ -23,8 +23,9 @@ struct ForceResult {
   long long contacts = 0;                     // touching pairs
   long long deep_contacts = 0;                // pairs with r < 0.05 d (the barrier is finite)
   double min_r_over_d = std::numeric_limits<double>::infinity();
-  std::vector<double>
-      min_gap;  // per particle: smallest spine distance r of its contacts (inf: none)
+  // Only with Extras::Gaps (empty otherwise): per particle, the smallest spine distance r of its
+  // contacts (inf: none).
+  std::vector<double> min_gap;
   // A crossing of spines: the first offending pair (i < j), or -1.
   std::int32_t crossed_i = -1, crossed_j = -1;
 
@@ -34,7 +35,9 @@ struct ForceResult {
   bool crossed() const { return crossed_i >= 0; }
 };
 
-enum class Extras { No, Yes };  // energy, virial, contact counts
+// Yes: energy, virial, contact counts (what a sample reads). Gaps: those and min_gap (the
+// start-up relaxation's caps), a per-particle minimum that costs about as much as the rest.
+enum class Extras { No, Yes, Gaps };
 
 void compute_forces(const Configuration& c, const NeighborList& nl, KernelKind kernel,
                     Extras extras, ForceResult& out);

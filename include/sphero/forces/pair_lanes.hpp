@@ -2,6 +2,8 @@
 // Blocks of pairs in lane arrays, evaluated by the pair law (pair_law.hpp) in a loop that the
 // compiler vectorises: the block path of the fast force kernel and of the contact analysis. The
 // loop calls the same PairLaw as the scalar paths, so each lane has the bits of the scalar law.
+#include <limits>
+
 #include "sphero/forces/pair_law.hpp"
 
 namespace sphero {
@@ -17,14 +19,14 @@ struct PairLanesIn {
 };
 
 // flag: kLaneOrdinary (forces final, zero when apart), kLaneSpecial (touching near-parallel
-// rods: evaluate_contact decides the midpoint rule), kLaneCrossed. Energy, image, distance and
-// touch are written only with the extras.
+// rods: evaluate_contact decides the midpoint rule), kLaneCrossed. Energy, image, distance,
+// touch and r/d (inf where apart) are written only with the extras.
 inline constexpr double kLaneOrdinary = 0.0, kLaneSpecial = 1.0, kLaneCrossed = 2.0;
 struct PairLanesOut {
   alignas(64) double fx[kPairLanes], fy[kPairLanes], ti[kPairLanes], tj[kPairLanes];
   alignas(64) double flag[kPairLanes];
   alignas(64) double en[kPairLanes], dx[kPairLanes], dy[kPairLanes], r[kPairLanes];
-  alignas(64) double touch[kPairLanes];
+  alignas(64) double touch[kPairLanes], rod[kPairLanes];
 };
 
 // Separate input and output behind restrict pointers: the compiler then vectorises the loop
@@ -52,6 +54,7 @@ inline void evaluate_lanes(const PairLanesIn* __restrict in, PairLanesOut* __res
       o.dy[k] = dy;
       o.r[k] = law.r;
       o.touch[k] = law.touching ? 1.0 : 0.0;
+      o.rod[k] = law.touching ? law.r / law.d : std::numeric_limits<double>::infinity();
     }
   }
 }
