@@ -2,9 +2,9 @@
 // law in a loop that vectorises (pair_lanes.hpp); results are added in pair order, so forces,
 // torques and sums have the bits of the reference kernel. Near-parallel touching rods (the
 // midpoint rule) go to evaluate_contact, as in the reference kernel.
-// With AVX-512 the gather is an 8x8 transpose of the particles' 64-byte records and the scatter of
-// ordinary blocks a transpose back to one 256-bit add per particle and pair (same order, same
-// bits as the scalar loops, which remain the portable path).
+// The gather is pair_gather.hpp's; with AVX-512 the scatter of ordinary blocks is a transpose back
+// to one 256-bit add per particle and pair (same order, same bits as the scalar loop, which
+// remains the portable path).
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -14,16 +14,13 @@
 
 #include "kernels.hpp"
 #include "sphero/forces/contact.hpp"
-#include "sphero/forces/pair_lanes.hpp"
+#include "sphero/forces/pair_gather.hpp"
 
 namespace sphero::detail {
 namespace {
 
 constexpr int kBlock = kPairLanes;
 
-struct alignas(64) Packed {
-  double x, y, ux, uy, A, R, pad0, pad1;
-};
 // Force, force, torque of one particle: one 256-bit read-modify-write per particle and pair.
 struct alignas(32) Accum {
   double fx, fy, tau, pad;
@@ -72,71 +69,6 @@ inline void add_extras(const PairLanesOut& lo, const std::int32_t* fi, const std
     double& gj = gap[se[k]];
     gj = r < gj ? r : gj;
   }
-}
-
-// Loads the 64-byte records of 8 particles and transposes them (8x8, the two pad rows dropped)
-// into 8 lanes of the lane arrays: whole-vector stores, so the compute loop's vector loads are
-// forwarded (scalar stores read back as a vector stall on store forwarding).
-inline void gather8(const Packed* p, const std::int32_t* idx, double* x, double* y, double* ux,
-                    double* uy, double* A, double* R) {
-  __m512d r[8];
-  for (int k = 0; k < 8; ++k) r[k] = _mm512_load_pd(&p[idx[k]].x);
-  // Stage 1: interleave pairs of records: t0 = (x0 x1 ux0 ux1 A0 A1 . .), t1 = (y0 y1 uy0 ...).
-  __m512d t[8];
-  for (int k = 0; k < 8; k += 2) {
-    t[k] = _mm512_unpacklo_pd(r[k], r[k + 1]);
-    t[k + 1] = _mm512_unpackhi_pd(r[k], r[k + 1]);
-  }
-  // Stage 2: four records: a0 = (x0..x3 A0..A3), a1 = (ux0..ux3 . .), a2/a3 the same for y, R, uy.
-  const __m512i lo = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
-  const __m512i hi = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
-  const __m512d a0 = _mm512_permutex2var_pd(t[0], lo, t[2]);
-  const __m512d a1 = _mm512_permutex2var_pd(t[0], hi, t[2]);
-  const __m512d a2 = _mm512_permutex2var_pd(t[1], lo, t[3]);
-  const __m512d a3 = _mm512_permutex2var_pd(t[1], hi, t[3]);
-  const __m512d b0 = _mm512_permutex2var_pd(t[4], lo, t[6]);
-  const __m512d b1 = _mm512_permutex2var_pd(t[4], hi, t[6]);
-  const __m512d b2 = _mm512_permutex2var_pd(t[5], lo, t[7]);
-  const __m512d b3 = _mm512_permutex2var_pd(t[5], hi, t[7]);
-  // Stage 3: the low 256 bits of a with the low (0x44) or high (0xEE) 256 bits of b.
-  _mm512_store_pd(x, _mm512_shuffle_f64x2(a0, b0, 0x44));
-  _mm512_store_pd(A, _mm512_shuffle_f64x2(a0, b0, 0xEE));
-  _mm512_store_pd(ux, _mm512_shuffle_f64x2(a1, b1, 0x44));
-  _mm512_store_pd(y, _mm512_shuffle_f64x2(a2, b2, 0x44));
-  _mm512_store_pd(R, _mm512_shuffle_f64x2(a2, b2, 0xEE));
-  _mm512_store_pd(uy, _mm512_shuffle_f64x2(a3, b3, 0x44));
-}
-
-// The records of particles i..i+7 from the configuration's arrays: an 8x8 transpose (the pad
-// rows zero) with whole-record stores; the scalar loop of 8-double stores costs about twice as
-// much per particle.
-inline void pack8(const double* x, const double* y, const double* ux, const double* uy,
-                  const double* A, const double* R, Packed* out) {
-  const __m512d zero = _mm512_setzero_pd();
-  const __m512d r0 = _mm512_loadu_pd(x), r1 = _mm512_loadu_pd(y), r2 = _mm512_loadu_pd(ux),
-                r3 = _mm512_loadu_pd(uy), r4 = _mm512_loadu_pd(A), r5 = _mm512_loadu_pd(R);
-  // Stage 1: t0 = (x0 y0 x2 y2 x4 y4 x6 y6), t1 = (x1 y1 x3 y3 ...), the same for (ux, uy),
-  // (A, R) and the pad rows.
-  const __m512d t0 = _mm512_unpacklo_pd(r0, r1), t1 = _mm512_unpackhi_pd(r0, r1);
-  const __m512d t2 = _mm512_unpacklo_pd(r2, r3), t3 = _mm512_unpackhi_pd(r2, r3);
-  const __m512d t4 = _mm512_unpacklo_pd(r4, r5), t5 = _mm512_unpackhi_pd(r4, r5);
-  // Stage 2: u0 = (x0 y0 x4 y4 ux0 uy0 ux4 uy4), u2 = the same for particles 2 and 6, ...
-  const __m512d u0 = _mm512_shuffle_f64x2(t0, t2, 0x88), u1 = _mm512_shuffle_f64x2(t1, t3, 0x88);
-  const __m512d u2 = _mm512_shuffle_f64x2(t0, t2, 0xdd), u3 = _mm512_shuffle_f64x2(t1, t3, 0xdd);
-  const __m512d u4 = _mm512_shuffle_f64x2(t4, zero, 0x88),
-                u5 = _mm512_shuffle_f64x2(t5, zero, 0x88);
-  const __m512d u6 = _mm512_shuffle_f64x2(t4, zero, 0xdd),
-                u7 = _mm512_shuffle_f64x2(t5, zero, 0xdd);
-  // Stage 3: whole records (x y ux uy A R 0 0) of particles 0, 4, 1, 5, 2, 6, 3, 7.
-  double* o = &out[0].x;
-  _mm512_store_pd(o + 0, _mm512_shuffle_f64x2(u0, u4, 0x88));
-  _mm512_store_pd(o + 32, _mm512_shuffle_f64x2(u0, u4, 0xdd));
-  _mm512_store_pd(o + 8, _mm512_shuffle_f64x2(u1, u5, 0x88));
-  _mm512_store_pd(o + 40, _mm512_shuffle_f64x2(u1, u5, 0xdd));
-  _mm512_store_pd(o + 16, _mm512_shuffle_f64x2(u2, u6, 0x88));
-  _mm512_store_pd(o + 48, _mm512_shuffle_f64x2(u2, u6, 0xdd));
-  _mm512_store_pd(o + 24, _mm512_shuffle_f64x2(u3, u7, 0x88));
-  _mm512_store_pd(o + 56, _mm512_shuffle_f64x2(u3, u7, 0xdd));
 }
 
 // The sums of particles i..i+7 into the result's arrays: the transpose back (Accum is 32-byte
@@ -197,15 +129,8 @@ inline void scatter8(Accum* acc, const std::int32_t* fi, const std::int32_t* se,
 void fast_forces(const Configuration& c, const std::int32_t* first, const std::int32_t* second,
                  std::size_t npairs, bool extras, bool gaps, ForceResult& out) {
   const std::size_t n = c.size();
-  thread_local std::vector<Packed> packed;
-  packed.resize(n);
-  std::size_t i0 = 0;
-#if defined(__AVX512F__)
-  for (; i0 + 8 <= n; i0 += 8)
-    pack8(&c.x[i0], &c.y[i0], &c.ux[i0], &c.uy[i0], &c.A[i0], &c.R[i0], &packed[i0]);
-#endif
-  for (std::size_t i = i0; i < n; ++i)
-    packed[i] = {c.x[i], c.y[i], c.ux[i], c.uy[i], c.A[i], c.R[i], 0.0, 0.0};
+  thread_local std::vector<ParticleRecord> records;
+  pack_records(c, records);
   const ImageFrame frame(c.box);
   PairLanesIn l;
   PairLanesOut lo;
@@ -213,31 +138,7 @@ void fast_forces(const Configuration& c, const std::int32_t* first, const std::i
   acc.assign(n, Accum{0.0, 0.0, 0.0, 0.0});
   for (std::size_t b = 0; b < npairs; b += kBlock) {
     const int m = int(std::min<std::size_t>(kBlock, npairs - b));
-#if defined(__AVX512F__)
-    const std::int32_t* fi = first + b;
-    const std::int32_t* se = second + b;
-    std::int32_t pad_i[kBlock], pad_j[kBlock];
-    if (m < kBlock) {
-      // Padding lanes repeat the block's first pair; only the first m lanes are read back.
-      for (int k = 0; k < kBlock; ++k) pad_i[k] = fi[k < m ? k : 0], pad_j[k] = se[k < m ? k : 0];
-      fi = pad_i, se = pad_j;
-    }
-    for (int g = 0; g < kBlock; g += 8) {
-      gather8(packed.data(), fi + g, l.xi + g, l.yi + g, l.uxi + g, l.uyi + g, l.Ai + g, l.Ri + g);
-      gather8(packed.data(), se + g, l.xj + g, l.yj + g, l.uxj + g, l.uyj + g, l.Aj + g, l.Rj + g);
-    }
-#else
-    for (int k = 0; k < kBlock; ++k) {
-      // Padding lanes repeat the block's first pair; only the first m lanes are read back.
-      const std::size_t pk = b + std::size_t(k < m ? k : 0);
-      const Packed& pi = packed[first[pk]];
-      const Packed& pj = packed[second[pk]];
-      l.xi[k] = pi.x, l.yi[k] = pi.y, l.uxi[k] = pi.ux, l.uyi[k] = pi.uy, l.Ai[k] = pi.A,
-      l.Ri[k] = pi.R;
-      l.xj[k] = pj.x, l.yj[k] = pj.y, l.uxj[k] = pj.ux, l.uyj[k] = pj.uy, l.Aj[k] = pj.A,
-      l.Rj[k] = pj.R;
-    }
-#endif
+    gather_block(records.data(), first + b, second + b, m, l);
     if (extras)
       evaluate_lanes<true>(&l, &lo, frame);
     else
@@ -301,7 +202,7 @@ void fast_forces(const Configuration& c, const std::int32_t* first, const std::i
       }
     }
   }
-  i0 = 0;
+  std::size_t i0 = 0;
 #if defined(__AVX512F__)
   for (; i0 + 8 <= n; i0 += 8) unpack8(&acc[i0], &out.fx[i0], &out.fy[i0], &out.tau[i0]);
 #endif

@@ -7,7 +7,7 @@
 
 #include "sphero/core/atan2.hpp"
 #include "sphero/core/error.hpp"
-#include "sphero/forces/pair_lanes.hpp"
+#include "sphero/forces/pair_gather.hpp"
 #include "sphero/geometry/shape.hpp"
 
 namespace sphero {
@@ -200,20 +200,14 @@ void analyze_contacts(const Configuration& c, const std::vector<std::int32_t>& f
   // The pair law, its classification and the contact ends in blocks (they vectorise); the
   // midpoint rule through evaluate_contact and contact_end (the same functions: the same bits).
   const ImageFrame frame(c.box);
+  thread_local std::vector<ParticleRecord> records;
+  pack_records(c, records);
   PairLanesIn in;
   ContactLanesOut out;
   EndLanesOut ends;
   for (std::size_t b = 0; b < npairs; b += kPairLanes) {
     const int m = int(std::min<std::size_t>(kPairLanes, npairs - b));
-    for (int k = 0; k < kPairLanes; ++k) {
-      // Padding lanes repeat the block's first pair and are not read back.
-      const std::size_t pk = b + std::size_t(k < m ? k : 0);
-      const std::size_t i = std::size_t(first[pk]), j = std::size_t(second[pk]);
-      in.xi[k] = c.x[i], in.yi[k] = c.y[i], in.uxi[k] = c.ux[i], in.uyi[k] = c.uy[i];
-      in.Ai[k] = c.A[i], in.Ri[k] = c.R[i];
-      in.xj[k] = c.x[j], in.yj[k] = c.y[j], in.uxj[k] = c.ux[j], in.uyj[k] = c.uy[j];
-      in.Aj[k] = c.A[j], in.Rj[k] = c.R[j];
-    }
+    gather_block(records.data(), first.data() + b, second.data() + b, m, in);
     classify_lanes(&in, &out, frame);
     end_lanes(&in, &out, &ends);
     for (int k = 0; k < m; ++k) {
