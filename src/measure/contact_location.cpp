@@ -134,23 +134,6 @@ void add_stretch_row(const LocationBins& bins, double* r, std::vector<double>& s
   add_totals(r, nb, z, w, f);
 }
 
-// exp(i m vartheta), m = 2, 4, 6, of n points from their surface vectors (sa, sb), in a loop that
-// vectorises (distinct arrays behind restrict; through std::complex it does not): exp2i and
-// orders_of written out on the parts, the same operations in the same order
-// (PointsAddedTogetherGiveTheBitsOfPointsAddedOneByOne compares them).
-void prepare_points(std::size_t n, const double* __restrict sa, const double* __restrict sb,
-                    double* __restrict z0, double* __restrict z1, double* __restrict z2,
-                    double* __restrict z3, double* __restrict z4, double* __restrict z5) {
-  for (std::size_t k = 0; k < n; ++k) {
-    const double x = sa[k], y = sb[k];
-    const double q = x * x + y * y;
-    const double e2r = (x - y) * (x + y) / q, e2i = 2 * x * y / q;
-    const double e4r = e2r * e2r - e2i * e2i, e4i = e2r * e2i + e2i * e2r;
-    z0[k] = e2r, z1[k] = e2i, z2[k] = e4r, z3[k] = e4i;
-    z4[k] = e4r * e2r - e4i * e2i, z5[k] = e4r * e2i + e4i * e2r;
-  }
-}
-
 // What a stretch contact needs before it is binned, for n stretches in a loop that vectorises
 // (distinct arrays behind restrict): the stretch [a, b] clamped to the flat side and whether it is
 // open (b > a; an empty one is a point at a, moved off the far end of the flat side so that it
@@ -280,32 +263,6 @@ void LocationSample::clear() {
 
 void LocationSample::add_point(double lambda, std::complex<double> e2, double w, double f) {
   if (add_point_to(bins_, row_.data(), lambda, orders_of(e2), w, f)) flat_weight_ += w;
-}
-
-void LocationSample::add_points(std::size_t n, const double* lambda, const double* sa,
-                                const double* sb, const double* f, double w) {
-  StretchScratch& t = stretch_scratch_;
-  for (std::vector<double>& v : t.z) v.resize(n);
-  prepare_points(n, sa, sb, t.z[0].data(), t.z[1].data(), t.z[2].data(), t.z[3].data(),
-                 t.z[4].data(), t.z[5].data());
-  // The totals in registers (add_totals' sums, in the same order), the bins in the row.
-  double* r = row_.data();
-  const std::size_t nb = nb_;
-  double W = r[2 * nb], WF = r[2 * nb + 1], points = r[2 * nb + 8], flat = flat_weight_;
-  double Z[6];
-  for (int q = 0; q < 6; ++q) Z[q] = r[2 * nb + 2 + std::size_t(q)];
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::size_t b = bins_.bin_of_arc(lambda[k]);
-    r[b] += w;
-    r[nb + b] += w * f[k];
-    W += w;
-    WF += w * f[k];
-    for (int q = 0; q < 6; ++q) Z[q] += w * t.z[std::size_t(q)][k];
-    points += 1;
-    flat += bins_.is_flat(b) ? w : 0.0;  // flat is never -0: adding +0 leaves its bits
-  }
-  r[2 * nb] = W, r[2 * nb + 1] = WF, r[2 * nb + 8] = points, flat_weight_ = flat;
-  for (int q = 0; q < 6; ++q) r[2 * nb + 2 + std::size_t(q)] = Z[q];
 }
 
 void LocationSample::add_stretch(double lambda_lo, double lambda_hi, double w, double f) {

@@ -90,12 +90,11 @@ void ContactMeasurement::observe(const Configuration& c, const std::vector<std::
 void ContactMeasurement::update(const Configuration& c, long long sample) {
   // Each end goes to the sample of contacts among non-rattlers or to that of the others; the
   // histogram of all contacts takes both.
-  // Point ends and side-to-side stretches are collected in contact order and added together
-  // (the points' exp(i m vartheta) and the stretches' means computed for all at once).
+  // Points are added as they come, side-to-side stretches collected and added together (their
+  // means over the stretch are computed for all at once).
   kept_.clear();
   rattled_.clear();
   for (Stretches& st : stretches_) st.lo.clear(), st.hi.clear(), st.f.clear();
-  for (Points& pt : points_) pt.arc.clear(), pt.sa.clear(), pt.sb.clear(), pt.f.clear();
   for (const ContactRecord& r : sample_.contacts) {
     const bool kept = !sample_.rattler[std::size_t(r.i)] && !sample_.rattler[std::size_t(r.j)];
     if (r.type == ContactType::SideToSide) {
@@ -103,18 +102,15 @@ void ContactMeasurement::update(const Configuration& c, long long sample) {
       for (const ContactEnd* e : {&r.at_i, &r.at_j})
         st.lo.push_back(e->arc_lo), st.hi.push_back(e->arc_hi), st.f.push_back(r.force);
     } else {
-      Points& pt = points_[kept ? 0 : 1];
-      for (const ContactEnd* e : {&r.at_i, &r.at_j})
-        pt.arc.push_back(e->arc), pt.sa.push_back(e->sa), pt.sb.push_back(e->sb),
-            pt.f.push_back(r.force);
+      LocationSample& into = kept ? kept_ : rattled_;
+      into.add_point(r.at_i.arc, r.at_i.e2(), 1.0, r.force);
+      into.add_point(r.at_j.arc, r.at_j.e2(), 1.0, r.force);
     }
   }
   for (int k = 0; k < 2; ++k) {
-    LocationSample& into = k == 0 ? kept_ : rattled_;
-    const Points& pt = points_[std::size_t(k)];
-    into.add_points(pt.arc.size(), pt.arc.data(), pt.sa.data(), pt.sb.data(), pt.f.data(), 1.0);
-    const Stretches& st = stretches_[std::size_t(k)];
-    into.add_stretches(st.lo.size(), st.lo.data(), st.hi.data(), st.f.data(), 1.0);
+    const Stretches& st = stretches_[k];
+    (k == 0 ? kept_ : rattled_)
+        .add_stretches(st.lo.size(), st.lo.data(), st.hi.data(), st.f.data(), 1.0);
   }
   loc_all_.add_sample(sample, kept_, &rattled_);
   loc_kept_.add_sample(sample, kept_);

@@ -239,41 +239,6 @@ TEST(ContactLocation, StretchesAddedTogetherGiveTheBitsOfStretchesAddedOneByOne)
   EXPECT_EQ(together.flat_weight(), 500.0);
 }
 
-TEST(ContactLocation, PointsAddedTogetherGiveTheBitsOfPointsAddedOneByOne) {
-  const LocationBins bins(2.0, 5, 7);
-  LocationSample together(bins), one_by_one(bins);
-  test::Rng rng(47);
-  const double H = bins.half_perimeter();
-  std::vector<double> arc, sa, sb, f;
-  for (int k = 0; k < 500; ++k) {
-    // Arcs on both caps and the flat side, some beyond [0, H) (folded); surface vectors of any
-    // direction and length.
-    arc.push_back(rng.uniform(-0.2 * H, 1.2 * H));
-    sa.push_back(rng.uniform(-3, 3)), sb.push_back(rng.uniform(-1.5, 1.5));
-    f.push_back(rng.uniform(0, 2));
-    ContactEnd e;
-    e.sa = sa.back(), e.sb = sb.back();
-    one_by_one.add_point(arc.back(), e.e2(), 1.0, f.back());
-  }
-  together.add_points(arc.size(), arc.data(), sa.data(), sb.data(), f.data(), 1.0);
-  EXPECT_TRUE(test::same_bits(together.row(), one_by_one.row()));
-  EXPECT_EQ(together.flat_weight(), one_by_one.flat_weight());
-  EXPECT_GT(together.flat_weight(), 100.0);
-  EXPECT_LT(together.flat_weight(), 400.0);
-  // Points after points, and stretches after points: still the bits of one by one.
-  together.add_points(2, arc.data(), sa.data(), sb.data(), f.data(), 0.5);
-  const double lo[1] = {bins.flat_begin() + 0.5}, hi[1] = {bins.flat_begin() + 2.5}, ff[1] = {1.5};
-  together.add_stretches(1, lo, hi, ff, 1.0);
-  for (int k = 0; k < 2; ++k) {
-    ContactEnd e;
-    e.sa = sa[std::size_t(k)], e.sb = sb[std::size_t(k)];
-    one_by_one.add_point(arc[std::size_t(k)], e.e2(), 0.5, f[std::size_t(k)]);
-  }
-  one_by_one.add_stretch(lo[0], hi[0], 1.0, ff[0]);
-  EXPECT_TRUE(test::same_bits(together.row(), one_by_one.row()));
-  EXPECT_EQ(together.flat_weight(), one_by_one.flat_weight());
-}
-
 TEST(ContactLocation, StretchWeightIsSharedByOverlapWithTheFlatBins) {
   const LocationBins bins(1.0, 3, 4);  // flat bins of arc 0.5
   ContactLocationHistogram h(bins, 1);

@@ -138,11 +138,6 @@ class LocationSample {
   // A contact at arc coordinate lambda with weight w and force magnitude f (units: k_e / length),
   // e2 = exp(2 i vartheta) of the point (from its surface vector: no trig).
   void add_point(double lambda, std::complex<double> e2, double w, double f);
-  // n point contacts at lambda[k] with force f[k], weight w each, in order, exp(2 i vartheta) of
-  // each from its surface vector (sa[k], sb[k]) as ContactEnd::e2 (add_point one by one: the
-  // same bits).
-  void add_points(std::size_t n, const double* lambda, const double* sa, const double* sb,
-                  const double* f, double w);
   // A side-to-side contact: weight w spread uniformly per unit length over [lambda_lo, lambda_hi]
   // on the flat side (clamped to it); its exp(i m vartheta) is the exact mean over the stretch.
   void add_stretch(double lambda_lo, double lambda_hi, double w, double f);
@@ -163,8 +158,7 @@ class LocationSample {
   std::vector<double> row_;
   double flat_weight_ = 0;
   std::vector<double> shares_;  // scratch of add_stretch
-  // Scratch of add_stretches (clamped ends, whether open) and add_points; the six parts of the
-  // three exp(i m vartheta) of each.
+  // Scratch of add_stretches: clamped ends, whether open, the six parts of the three means.
   struct StretchScratch {
     std::vector<double> a, b, open;
     std::array<std::vector<double>, 6> z;
@@ -210,8 +204,7 @@ class ContactLocationHistogram {
   std::size_t nb_;
   BlockRows blocks_;            // per-block sums (errors)
   std::vector<double> shares_;  // scratch of add_stretch
-  // Scratch of add_stretches (clamped ends, whether open) and add_points; the six parts of the
-  // three exp(i m vartheta) of each.
+  // Scratch of add_stretches: clamped ends, whether open, the six parts of the three means.
   struct StretchScratch {
     std::vector<double> a, b, open;
     std::array<std::vector<double>, 6> z;

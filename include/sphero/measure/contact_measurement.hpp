@@ -101,10 +101,6 @@ class ContactMeasurement {
     std::vector<double> lo, hi, f;
   };
   std::array<Stretches, 2> stretches_;  // scratch of update: side-to-side ends, kept and others
-  struct Points {
-    std::vector<double> arc, sa, sb, f;
-  };
-  std::array<Points, 2> points_;  // scratch of update: the other ends, kept and others
   ContactSample sample_;
   Totals totals_;
   std::vector<double> values_;
