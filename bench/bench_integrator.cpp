@@ -49,7 +49,7 @@ constexpr char kUsage[] =
     "fast and reference kernels on the same state, the parts of a step in ns per particle-step\n"
     "(force evaluations 1 and 2, the O(N) rest: rates, predictor, corrector, rotation, wrap and\n"
     "the list bound; list builds with reorders), and the extra cost of the measurement suite\n"
-    "every 100 steps.\n"
+    "every 100 steps (the median over pairs of 100-step chunks with and without a sample).\n"
     "  --steps S        timed steps per case at N <= 1024 (default 20000; S 1024/N above, at\n"
     "                   least 200; the reference kernel runs a quarter of them)\n"
     "  --warmup W       steps after the start-up relaxation before timing, at every N (default\n"
@@ -62,6 +62,12 @@ constexpr char kUsage[] =
     "                   samples of a unit-variance AR(1) series with rho = 0.9: best and median\n"
     "                   wall-clock ms of 21 calls\n"
     "  --help           this text\n";
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t h = v.size() / 2;
+  return v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+}
 
 // Blocking analysis of 10^6 samples: the cost of each series' error in a run's summary.
 int bench_blocking() {
@@ -86,7 +92,7 @@ int bench_blocking() {
   std::sort(ms.begin(), ms.end());
   std::printf("# blocking_analysis of %zu samples, AR(1) rho = %g, %d calls\n", n, rho, runs);
   std::printf("%10s %10s %6s %10s %10s\n", "best ms", "median ms", "level", "tau_int", "converged");
-  std::printf("%10.2f %10.2f %6zu %10.2f %10s\n", ms.front(), ms[ms.size() / 2], b.level, b.tau_int,
+  std::printf("%10.2f %10.2f %6zu %10.2f %10s\n", ms.front(), median(ms), b.level, b.tau_int,
               b.converged ? "yes" : "no");
   return 0;
 }
@@ -148,17 +154,20 @@ void run_case(const Case& c, std::size_t N, long long steps, long long warmup) {
   const double tr = time_steps(ref, ref_steps);
   // The same steps again with the full sampler every 100 steps (stress, contacts, histograms),
   // timed in pairs of 100-step chunks with and without it: the two runs go through the same
-  // states (measuring does not change the trajectory), and a slow spell of a shared machine
-  // hits both alike.
+  // states (measuring does not change the trajectory). The cost is the median over the pairs of
+  // the difference, relative to the median unmeasured chunk: a shared machine's slow spells,
+  // which change the speed of whole chunks by up to 40%, then move it little (a sum over the
+  // chunks moved by several points between runs).
   HeunIntegrator measured(ip, fast.state());
   Sampler sampler(measured.mobility(), ip.gdot, c.alpha, ContactMeasurementOptions{});
   HeunIntegrator unmeasured(ip, fast.state());
-  double tu = 0, tm = 0;
+  std::vector<double> extra, plain;
   for (long long done = 0; done < steps; done += 100) {
-    tu += time_steps(unmeasured, 100);
-    tm += time_steps(measured, 100, &sampler, 100);
+    const double tu = time_steps(unmeasured, 100);
+    const double tm = time_steps(measured, 100, &sampler, 100);
+    extra.push_back(tm - tu), plain.push_back(tu);
   }
-  const double samples = double((steps + 99) / 100);
+  const double sample_cost = median(extra), chunk = median(plain);
   const double ns_fast = tf / double(steps) / double(N) * 1e9;
   const double ns_ref = tr / double(ref_steps) / double(N) * 1e9;
   const Parts pf = parts_of(times, N), pr = parts_of(ref_times, N);
@@ -168,7 +177,7 @@ void run_case(const Case& c, std::size_t N, long long steps, long long warmup) {
       "%+10.1f%% %9.0f\n",
       c.alpha, c.phi, N, double(fast.neighbor_list().size()) / double(N), double(steps) / tf,
       ns_fast, pf.f1, pf.f2, pf.on, pf.lists, ns_ref, ns_ref / ns_fast, kernel_speedup, rebuilds,
-      reorders, 100.0 * (tm - tu) / tu, (tm - tu) / samples * 1e6);
+      reorders, 100.0 * sample_cost / chunk, sample_cost * 1e6);
   std::fflush(stdout);
 }
 
