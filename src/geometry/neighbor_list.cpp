@@ -191,21 +191,26 @@ void NeighborList::build_pairs(const Configuration& c) {
 TopTwo top_two(const double* m, std::size_t n) {
   // Eight lanes (a GCC/Clang vector type: one AVX-512 register, or what the target has), each
   // with its own two largest, merged at the end. Per lane, with v the new value,
-  // m1' = max(m1, v), m2' = max(m2, min(m1, v)) is the branchy update written with selects.
+  // m1' = max(m1, v), m2' = max(m2, min(m1, v)) is the branchy update written with selects. Four
+  // sets of lanes take 32 values at a time: one set's updates form a chain of selects that would
+  // otherwise bound the loop.
   typedef double Lanes __attribute__((vector_size(64)));
-  constexpr std::size_t kLanes = sizeof(Lanes) / sizeof(double);
+  constexpr std::size_t kLanes = sizeof(Lanes) / sizeof(double), kSets = 4;
   const Lanes inf = {INFINITY, INFINITY, INFINITY, INFINITY,
                      INFINITY, INFINITY, INFINITY, INFINITY};
-  Lanes a1 = {}, a2 = {};
-  const std::size_t body = n - n % kLanes;
-  for (std::size_t i = 0; i < body; i += kLanes) {
+  Lanes a1[kSets] = {}, a2[kSets] = {};
+  const auto update = [&inf](Lanes& l1, Lanes& l2, const double* p) {
     Lanes v;
-    std::memcpy(&v, m + i, sizeof v);
+    std::memcpy(&v, p, sizeof v);
     v = v == v ? v : inf;
-    const Lanes lo = a1 < v ? a1 : v;
-    a1 = a1 < v ? v : a1;
-    a2 = a2 < lo ? lo : a2;
-  }
+    const Lanes lo = l1 < v ? l1 : v;
+    l1 = l1 < v ? v : l1;
+    l2 = l2 < lo ? lo : l2;
+  };
+  std::size_t i = 0;
+  for (; i + kSets * kLanes <= n; i += kSets * kLanes)
+    for (std::size_t q = 0; q < kSets; ++q) update(a1[q], a2[q], m + i + q * kLanes);
+  for (; i + kLanes <= n; i += kLanes) update(a1[0], a2[0], m + i);
   TopTwo t;
   auto add = [&t](double v) {
     v = v == v ? v : INFINITY;
@@ -216,8 +221,9 @@ TopTwo top_two(const double* m, std::size_t n) {
         t.m2 = v;
     }
   };
-  for (std::size_t k = 0; k < kLanes; ++k) add(a1[k]), add(a2[k]);
-  for (std::size_t i = body; i < n; ++i) add(m[i]);
+  for (std::size_t q = 0; q < kSets; ++q)
+    for (std::size_t k = 0; k < kLanes; ++k) add(a1[q][k]), add(a2[q][k]);
+  for (; i < n; ++i) add(m[i]);
   return t;
 }
 

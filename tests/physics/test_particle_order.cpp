@@ -148,7 +148,7 @@ TEST(BoxWrap, PointsInsideAreLeftAsTheyAre) {
 TEST(TopTwo, AreTheTwoLargestWithNaNAsInfinite) {
   std::mt19937_64 rng(2);
   std::uniform_real_distribution<double> u(0, 1);
-  for (std::size_t n : {0u, 1u, 2u, 7u, 8u, 9u, 16u, 33u, 1000u}) {
+  for (std::size_t n : {0u, 1u, 2u, 7u, 8u, 9u, 16u, 31u, 32u, 33u, 40u, 63u, 64u, 65u, 1000u}) {
     for (int rep = 0; rep < 20; ++rep) {
       std::vector<double> m(n);
       for (double& v : m) v = rep % 3 == 0 ? std::floor(4 * u(rng)) : u(rng);  // ties too
