@@ -157,7 +157,7 @@ TEST(PairLaw, ScalarAndBlockPathsGiveTheSameBitsForEveryGeometry) {
 // kernel's bits for every pair, and the same sums.
 TEST(PairLaw, FastKernelGivesTheBitsOfTheReferenceKernelPairByPair) {
   test::Rng rng(2032);
-  long long contacts = 0, midpoint = 0;
+  long long contacts = 0, midpoint = 0, deep = 0;
   for (int rep = 0; rep < 3; ++rep) {
     const std::size_t n = 2000;
     const double L = 40.0 * std::ceil(std::sqrt(double(n)));  // one pair per 40 x 40 cell
@@ -211,6 +211,7 @@ TEST(PairLaw, FastKernelGivesTheBitsOfTheReferenceKernelPairByPair) {
       EXPECT_TRUE(same_bits(ref.wyy, fast.wyy));
       EXPECT_EQ(ref.contacts, fast.contacts);
       EXPECT_EQ(ref.deep_contacts, fast.deep_contacts);
+      if (e == Extras::Yes) deep += ref.deep_contacts;
       EXPECT_TRUE(same_bits(ref.min_r_over_d, fast.min_r_over_d));
       ASSERT_EQ(ref.min_gap.size(), e == Extras::Gaps ? c.size() : 0);
       ASSERT_EQ(fast.min_gap.size(), ref.min_gap.size());
@@ -220,6 +221,7 @@ TEST(PairLaw, FastKernelGivesTheBitsOfTheReferenceKernelPairByPair) {
   }
   EXPECT_GT(contacts, 1500);
   EXPECT_GT(midpoint, 30);
+  EXPECT_GT(deep, 30);  // r < 0.05 d: the deep count and min r/d are compared where they matter
 }
 
 }  // namespace

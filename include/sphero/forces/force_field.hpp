@@ -36,7 +36,7 @@ struct ForceResult {
 };
 
 // Yes: energy, virial, contact counts (what a sample reads). Gaps: those and min_gap (the
-// start-up relaxation's caps), a per-particle minimum that costs about as much as the rest.
+// start-up relaxation's caps), a per-particle minimum that costs more than the rest together.
 enum class Extras { No, Yes, Gaps };
 
 void compute_forces(const Configuration& c, const NeighborList& nl, KernelKind kernel,
