@@ -195,11 +195,18 @@ int main(int argc, char** argv) {
       return 0;
     } else if (k == "--blocking")
       blocking = true;
-    else if (k == "--steps" && a + 1 < argc)
-      steps = std::atoll(argv[++a]);
-    else if (k == "--warmup" && a + 1 < argc)
-      warmup = std::atoll(argv[++a]);
-    else if (k == "--N" && a + 1 < argc) {
+    else if ((k == "--steps" || k == "--warmup") && a + 1 < argc) {
+      const char* text = argv[++a];
+      char* end = nullptr;
+      const long long v = std::strtoll(text, &end, 10);
+      const long long lo = k == "--steps" ? 1 : 0;
+      if (end == text || *end || v < lo || v > 1000000000LL) {
+        std::fprintf(stderr, "sphero-bench: %s wants an integer in [%lld, 1e9], got '%s'\n",
+                     k.c_str(), lo, text);
+        return 2;
+      }
+      (k == "--steps" ? steps : warmup) = v;
+    } else if (k == "--N" && a + 1 < argc) {
       if (!parse_sizes(argv[++a], sizes)) {
         std::fprintf(stderr, "sphero-bench: --N wants particle counts N,N,..., got '%s'\n",
                      argv[a]);

@@ -9,6 +9,7 @@
 #include <immintrin.h>
 #endif
 
+#include "sphero/core/lane_math.hpp"
 #include "sphero/forces/pair_lanes.hpp"
 #include "sphero/geometry/configuration.hpp"
 
