@@ -109,29 +109,53 @@ bool add_point_to(const LocationBins& bins, double* r, double lambda, const Orde
   return bins.is_flat(k);
 }
 
-// A stretch [a, b] of the flat side (clamped, b > a) with exp(i m vartheta) averaged over it (z)
-// into row r (shares: scratch).
-void add_stretch_row(const LocationBins& bins, double* r, std::vector<double>& shares, double a,
-                     double b, const Orders& z, double w, double f) {
+// The overlaps of [a, b] with bins first..last (edges e) times scale, into w_row and, times f,
+// into f_row. Elementwise only, no sum across bins: it vectorises, with the same bits at any
+// vector width.
+void share_over_bins(const double* __restrict e, double* __restrict w_row, double* __restrict f_row,
+                     std::size_t first, std::size_t last, double a, double b, double scale,
+                     double f) {
+  for (std::size_t k = first; k <= last; ++k) {
+    const double hi = b < e[k + 1] ? b : e[k + 1], lo = a > e[k] ? a : e[k];
+    const double overlap = hi - lo;
+    const double sh = (overlap > 0 ? overlap : 0.0) * scale;
+    w_row[k] += sh;
+    f_row[k] += sh * f;
+  }
+}
+
+// A stretch [a, b] of the flat side (clamped, b > a, in flat bins first..last, at weight w per
+// unit length: stretch_bins) with exp(i m vartheta) averaged over it (z) into row r. The weight is
+// shared by the overlaps with the bins; they add up to b - a but for the rounding of the edges,
+// so it is conserved to rounding. (Normalising by the sum of the overlaps would be a chain of
+// dependent additions as long as the loop.)
+void add_stretch_row(const LocationBins& bins, double* r, double a, double b, std::size_t first,
+                     std::size_t last, double scale, const Orders& z, double w, double f) {
   const std::size_t nb = bins.size();
-  const std::vector<double>& e = bins.arc_edges();
-  const std::size_t first = bins.bin_of_arc(a);
-  const std::size_t last = std::max(first, bins.bin_of_arc(next_down(b)));
-  // Share w by the overlap of the stretch with each flat bin, normalised by the sum of the
-  // overlaps so that the weight is conserved to rounding.
-  shares.resize(last - first + 1);
-  double total = 0;
-  for (std::size_t k = first; k <= last; ++k) {
-    shares[k - first] = std::max(0.0, std::min(b, e[k + 1]) - std::max(a, e[k]));
-    total += shares[k - first];
-  }
-  const double scale = w / total;
-  for (std::size_t k = first; k <= last; ++k) {
-    const double sh = shares[k - first] * scale;
-    r[k] += sh;
-    r[nb + k] += sh * f;
-  }
+  share_over_bins(bins.arc_edges().data(), r, r + nb, first, last, a, b, scale, f);
   add_totals(r, nb, z, w, f);
+}
+
+// The flat bins first..last that open stretches [a, b] (prepare_stretches) cover, as
+// bin_of_arc(a) and bin_of_arc(next_down(b)) give them, and w / (b - a), for n stretches in a
+// loop that vectorises; garbage for empty ones, which never read them.
+void stretch_bins(std::size_t n, const LocationBins& bins, double w, const double* __restrict a,
+                  const double* __restrict b, double* __restrict first, double* __restrict last,
+                  double* __restrict scale) {
+  const double fb = bins.flat_begin(), width = 2 * bins.alpha(), nf = bins.flat_bins();
+  const double cap = bins.cap_bins(), top = nf - 1;
+  for (std::size_t k = 0; k < n; ++k) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &b[k], sizeof bits);
+    bits -= 1;  // next_down(b): b > a >= fb > 0
+    double below;
+    std::memcpy(&below, &bits, sizeof below);
+    const double i = lane::clamp(std::floor((a[k] - fb) / width * nf), 0.0, top);
+    const double j = lane::clamp(std::floor((below - fb) / width * nf), 0.0, top);
+    first[k] = cap + i;
+    last[k] = cap + (j > i ? j : i);
+    scale[k] = w / (b[k] - a[k]);
+  }
 }
 
 // What a stretch contact needs before it is binned, for n stretches in a loop that vectorises
@@ -160,24 +184,26 @@ void prepare_stretches(std::size_t n, double fb, double fe, double alpha,
   }
 }
 
-// A prepared stretch (prepare_stretches) into row r (shares: scratch); returns whether it lies on
-// the flat side.
-bool bin_stretch(const LocationBins& bins, double* r, std::vector<double>& shares, double a,
-                 double b, bool open, const double* z, double w, double f) {
+// A prepared stretch (prepare_stretches, and stretch_bins when open) into row r; returns whether
+// it lies on the flat side.
+bool bin_stretch(const LocationBins& bins, double* r, double a, double b, bool open,
+                 const double* bin_range, double scale, const double* z, double w, double f) {
   if (!open)  // a point on the flat side
     return add_point_to(bins, r, a, orders_of(exp2i_of_arc(bins.fold(a), bins.alpha())), w, f);
-  add_stretch_row(bins, r, shares, a, b, {{{z[0], z[1]}, {z[2], z[3]}, {z[4], z[5]}}}, w, f);
+  add_stretch_row(bins, r, a, b, std::size_t(bin_range[0]), std::size_t(bin_range[1]), scale,
+                  {{{z[0], z[1]}, {z[2], z[3]}, {z[4], z[5]}}}, w, f);
   return true;
 }
 
-// A stretch contact into row r (shares: scratch); returns whether it lies on the flat side. The
-// same two functions as add_stretches, for one stretch.
-bool add_stretch_to(const LocationBins& bins, double* r, std::vector<double>& shares,
-                    double lambda_lo, double lambda_hi, double w, double f) {
-  double a, b, open, z[6];
+// A stretch contact into row r; returns whether it lies on the flat side. The same functions as
+// add_stretches, for one stretch.
+bool add_stretch_to(const LocationBins& bins, double* r, double lambda_lo, double lambda_hi,
+                    double w, double f) {
+  double a, b, open, z[6], range[2], scale;
   prepare_stretches(1, bins.flat_begin(), bins.flat_end(), bins.alpha(), &lambda_lo, &lambda_hi, &a,
                     &b, &open, &z[0], &z[1], &z[2], &z[3], &z[4], &z[5]);
-  return bin_stretch(bins, r, shares, a, b, open != 0.0, z, w, f);
+  stretch_bins(1, bins, w, &a, &b, &range[0], &range[1], &scale);
+  return bin_stretch(bins, r, a, b, open != 0.0, range, scale, z, w, f);
 }
 
 }  // namespace
@@ -266,7 +292,7 @@ void LocationSample::add_point(double lambda, std::complex<double> e2, double w,
 }
 
 void LocationSample::add_stretch(double lambda_lo, double lambda_hi, double w, double f) {
-  if (add_stretch_to(bins_, row_.data(), shares_, lambda_lo, lambda_hi, w, f)) flat_weight_ += w;
+  if (add_stretch_to(bins_, row_.data(), lambda_lo, lambda_hi, w, f)) flat_weight_ += w;
 }
 
 void LocationSample::add_stretches(std::size_t n, const double* lambda_lo, const double* lambda_hi,
@@ -274,14 +300,17 @@ void LocationSample::add_stretches(std::size_t n, const double* lambda_lo, const
   // The maths for all first (prepare_stretches), then the binning in order (bin_stretch): the
   // bits of add_stretch one by one.
   StretchScratch& t = stretch_scratch_;
-  for (std::vector<double>* v : {&t.a, &t.b, &t.open}) v->resize(n);
+  for (std::vector<double>* v : {&t.a, &t.b, &t.open, &t.first, &t.last, &t.scale}) v->resize(n);
   for (std::vector<double>& v : t.z) v.resize(n);
   prepare_stretches(n, bins_.flat_begin(), bins_.flat_end(), bins_.alpha(), lambda_lo, lambda_hi,
                     t.a.data(), t.b.data(), t.open.data(), t.z[0].data(), t.z[1].data(),
                     t.z[2].data(), t.z[3].data(), t.z[4].data(), t.z[5].data());
+  stretch_bins(n, bins_, w, t.a.data(), t.b.data(), t.first.data(), t.last.data(), t.scale.data());
   for (std::size_t k = 0; k < n; ++k) {
     const double z[6] = {t.z[0][k], t.z[1][k], t.z[2][k], t.z[3][k], t.z[4][k], t.z[5][k]};
-    if (bin_stretch(bins_, row_.data(), shares_, t.a[k], t.b[k], t.open[k] != 0.0, z, w, f[k]))
+    const double range[2] = {t.first[k], t.last[k]};
+    if (bin_stretch(bins_, row_.data(), t.a[k], t.b[k], t.open[k] != 0.0, range, t.scale[k], z, w,
+                    f[k]))
       flat_weight_ += w;
   }
 }
@@ -327,7 +356,7 @@ void ContactLocationHistogram::add_point(double lambda, double w, double f) {
 }
 
 void ContactLocationHistogram::add_stretch(double lambda_lo, double lambda_hi, double w, double f) {
-  add_stretch_to(bins_, blocks_.open_row("a contact"), shares_, lambda_lo, lambda_hi, w, f);
+  add_stretch_to(bins_, blocks_.open_row("a contact"), lambda_lo, lambda_hi, w, f);
 }
 
 void ContactLocationHistogram::add_angle(double vartheta, double w, double f) {

@@ -67,6 +67,35 @@ TEST(LocationBins, FlatSideGetsItsOwnBinsWithEdgesAtItsEnds) {
   EXPECT_THROW(LocationBins(1, 0, 4), Error);
 }
 
+// fold() returns an arc in [0, H) as it is, without the general form's floor; both must agree
+// there, up to the double just below H (whose quotient by H must still round below 1).
+TEST(LocationBins, FoldKeepsArcsBelowTheHalfPerimeterAsTheGeneralFormDoes) {
+  test::Rng rng(11);
+  for (const double alpha : {1e-6, 0.01, 0.5, 1.0, kPi / 2, 2.0, 4.0, 7.3}) {
+    const LocationBins b(alpha, 7, 5);
+    const double H = b.half_perimeter();
+    std::vector<double> arcs = {0.0,
+                                1e-300,
+                                b.flat_begin(),
+                                b.flat_end(),
+                                0.75 * H,
+                                std::nextafter(H, 0.0),
+                                std::nextafter(std::nextafter(H, 0.0), 0.0)};
+    for (int k = 0; k < 1000; ++k) arcs.push_back(H * rng.uniform());
+    for (int k = 0; k < 1000; ++k) arcs.push_back(H * (1 - std::ldexp(rng.uniform(), -40)));
+    for (const double l : arcs) {
+      if (!(l < H)) continue;
+      ASSERT_LT(std::floor(l / H), 1.0) << alpha << " " << l;  // the general form: l - H * 0
+      EXPECT_EQ(b.fold(l), l) << alpha << " " << l;
+      EXPECT_LT(b.bin_of_arc(l), b.size());
+    }
+    EXPECT_EQ(b.bin_of_arc(std::nextafter(H, 0.0)), b.size() - 1) << alpha;
+    EXPECT_EQ(b.fold(H), 0.0) << alpha;
+    EXPECT_NEAR(b.fold(H + 0.25), 0.25, 1e-12) << alpha;
+    EXPECT_NEAR(b.fold(-0.25), H - 0.25, 1e-12) << alpha;
+  }
+}
+
 TEST(LocationBins, ArcFormulaMatchesTheMeasuredLengthOfTheSurface) {
   for (const double alpha : {0.01, 0.5, 1.0, 4.0}) {
     const int K = 200000;

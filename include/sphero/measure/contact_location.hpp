@@ -81,7 +81,7 @@ class LocationBins {
   const std::vector<double>& angle_edges() const { return angle_edges_; }
   double arc_width(std::size_t k) const { return arc_edges_[k + 1] - arc_edges_[k]; }
   bool is_flat(std::size_t k) const {
-    return k >= std::size_t(cap_bins_) && k < std::size_t(cap_bins_ + flat_bins_);
+    return (k >= std::size_t(cap_bins_)) & (k < std::size_t(cap_bins_ + flat_bins_));
   }
   // Bin of a point, lambda folded into [0, H) first.
   std::size_t bin_of_arc(double lambda) const;
@@ -98,8 +98,9 @@ class LocationBins {
 // Inline: called for every contact end.
 inline double LocationBins::fold(double lambda) const {
   const double H = half_perimeter();
-  // Already folded (lambda / H < 1 even after rounding): what the general form gives, exactly.
-  if (lambda >= 0 && lambda < 0.75 * H) return lambda;
+  // Already folded: what the general form gives, exactly (lambda <= the double below H has
+  // lambda / H <= 1 - 2^-53 exactly, so the quotient rounds below 1 and its floor is 0).
+  if (lambda >= 0 && lambda < H) return lambda;
   double l = lambda - H * std::floor(lambda / H);
   if (l >= H) l -= H;
   return l > 0 ? l : 0.0;
@@ -110,10 +111,14 @@ inline std::size_t LocationBins::bin_of_arc(double lambda) const {
   const auto index = [](double frac, int n) {
     return std::size_t(std::clamp(int(std::floor(frac * n)), 0, n - 1));
   };
-  if (l < flat_begin()) return index(l / pi_half_, cap_bins_);
-  if (l < flat_end())
-    return std::size_t(cap_bins_) + index((l - flat_begin()) / (2 * alpha_), flat_bins_);
-  return std::size_t(cap_bins_ + flat_bins_) + index((l - flat_end()) / pi_half_, cap_bins_);
+  // The part of the surface by selects, not branches (a sample's points fall on random parts).
+  const bool right = l < flat_begin(), flat = !right & (l < flat_end());
+  const double from = right ? 0.0 : flat ? flat_begin() : flat_end();
+  const double length = flat ? 2 * alpha_ : pi_half_;
+  const std::size_t base = right  ? 0
+                           : flat ? std::size_t(cap_bins_)
+                                  : std::size_t(cap_bins_ + flat_bins_);
+  return base + index((l - from) / length, flat ? flat_bins_ : cap_bins_);
 }
 
 struct LocationResult {
@@ -157,10 +162,10 @@ class LocationSample {
   std::size_t nb_;
   std::vector<double> row_;
   double flat_weight_ = 0;
-  std::vector<double> shares_;  // scratch of add_stretch
-  // Scratch of add_stretches: clamped ends, whether open, the six parts of the three means.
+  // Scratch of add_stretches: clamped ends, whether open, the bins covered and the weight per
+  // unit length, the six parts of the three means.
   struct StretchScratch {
-    std::vector<double> a, b, open;
+    std::vector<double> a, b, open, first, last, scale;
     std::array<std::vector<double>, 6> z;
   } stretch_scratch_;
 };
@@ -202,13 +207,7 @@ class ContactLocationHistogram {
 
   LocationBins bins_;
   std::size_t nb_;
-  BlockRows blocks_;            // per-block sums (errors)
-  std::vector<double> shares_;  // scratch of add_stretch
-  // Scratch of add_stretches: clamped ends, whether open, the six parts of the three means.
-  struct StretchScratch {
-    std::vector<double> a, b, open;
-    std::array<std::vector<double>, 6> z;
-  } stretch_scratch_;
+  BlockRows blocks_;  // per-block sums (errors)
 };
 
 }  // namespace sphero
