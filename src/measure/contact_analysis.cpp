@@ -69,7 +69,7 @@ ContactEnd to_end(const EndLane& l) {
   e.arc_hi = l.arc_hi;
   e.sa = l.sa;
   e.sb = l.sb;
-  e.flat_side = l.flat != 0.0 ? int(l.side) : 0;
+  e.flat_side = int(l.flat * l.side);  // flat is 0 or 1: no branch, which would mispredict
   return e;
 }
 
@@ -259,9 +259,11 @@ void find_rattlers(ContactSample& s, int side_weight) {
   const auto weight = [&](const ContactRecord& r) {
     return r.type == ContactType::SideToSide ? side_weight : 1;
   };
+  // Without branches: the sides of a sample's contacts are random (they mispredicted half the
+  // time).
   const auto tally = [&](std::size_t p, const ContactEnd& e, int sign) {
-    if (e.flat_side > 0) upper[p] += sign;
-    if (e.flat_side < 0) lower[p] += sign;
+    upper[p] += sign * int(e.flat_side > 0);
+    lower[p] += sign * int(e.flat_side < 0);
   };
   for (std::size_t k = 0; k < nc; ++k) {
     const ContactRecord& r = s.contacts[k];
@@ -303,12 +305,14 @@ void find_rattlers(ContactSample& s, int side_weight) {
   s.rounds = round;
   s.rattler.assign(n, 0);
   std::size_t rattlers = 0;
-  for (std::size_t p = 0; p < n; ++p)
-    if (s.removal_round[p] != 0) s.rattler[p] = 1, ++rattlers;
+  for (std::size_t p = 0; p < n; ++p) {
+    s.rattler[p] = std::uint8_t(s.removal_round[p] != 0);
+    rattlers += s.rattler[p];
+  }
   s.num_rattlers = rattlers;
-  double kept = 0;
+  double kept = 0;  // a sum of small integers: adding the zeros is exact
   for (const ContactRecord& r : s.contacts)
-    if (!s.rattler[std::size_t(r.i)] && !s.rattler[std::size_t(r.j)]) kept += r.z_weight();
+    kept += double(r.z_weight() * int(!s.rattler[std::size_t(r.i)] & !s.rattler[std::size_t(r.j)]));
   s.weighted_contacts_kept = kept;
 }
 

@@ -61,7 +61,7 @@ struct ContactRecord {
   double force = 0;  // |F_ij| = (1/d)(1 - r/d)
   ContactEnd at_i, at_j;
   // Weight in Z: 2 for side-to-side, else 1.
-  int z_weight() const { return type == ContactType::SideToSide ? 2 : 1; }
+  int z_weight() const { return 1 + int(type == ContactType::SideToSide); }
 };
 
 struct ContactSample {
