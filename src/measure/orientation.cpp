@@ -33,9 +33,21 @@ double director(std::complex<double> z) {
   return fold_half(0.5 * std::arg(z));
 }
 
-void angles(const double* __restrict ux, const double* __restrict uy, double* __restrict theta,
-            std::size_t n) {
-  for (std::size_t k = 0; k < n; ++k) theta[k] = atan2_poly(uy[k], ux[k]);
+// For n directions: cos 2theta, sin 2theta and the bin of theta (as add_unit computes them, with
+// theta from atan2_poly, which lies in [-pi, pi] or is NaN: fold_half by selects there; NaN in
+// bin 0, where add_unit's conversion puts it on x86).
+void unit_parts(const double* __restrict ux, const double* __restrict uy, std::size_t n, int bins,
+                double* __restrict c2, double* __restrict s2, double* __restrict bin) {
+  const double h = 0.5 * kPi, top = bins - 1;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double x = ux[k], y = uy[k], q = x * x + y * y;
+    c2[k] = (x * x - y * y) / q;
+    s2[k] = 2 * x * y / q;
+    const double th = atan2_poly(y, x);
+    const double t = th >= h ? th - kPi : (th < -h ? th + kPi : th);
+    const double f = std::floor((t + h) / kPi * bins);
+    bin[k] = f > 0 ? (f < top ? f : top) : 0.0;
+  }
 }
 
 int checked_bins(int bins) {
@@ -92,18 +104,26 @@ void OrientationHistogram::add_angle(double theta) {
 
 void OrientationHistogram::add_sample(long long sample, const Configuration& c) {
   begin_sample(sample);
-  // The angles of a chunk in a loop that vectorises (atan2_poly, as add), then binned.
+  double* r = blocks_.open_row("an angle");
+  // What add_unit does for each particle, with the angles, cos 2theta, sin 2theta and bins of a
+  // chunk in a loop that vectorises, and the two sums in registers, in the same order (the same
+  // bits; the counts are small integers, exact in any order).
   constexpr std::size_t kChunk = 64;
-  double theta[kChunk];
-  const std::size_t n = c.size();
+  double c2[kChunk], s2[kChunk], bin[kChunk];
+  const std::size_t n = c.size(), nb = std::size_t(nb_);
+  double sum_c2 = r[nb], sum_s2 = r[nb + 1];
   for (std::size_t b = 0; b < n; b += kChunk) {
     const std::size_t m = std::min(kChunk, n - b);
-    angles(c.ux.data() + b, c.uy.data() + b, theta, m);
+    unit_parts(c.ux.data() + b, c.uy.data() + b, m, nb_, c2, s2, bin);
     for (std::size_t k = 0; k < m; ++k) {
-      const double ux = c.ux[b + k], uy = c.uy[b + k], q = ux * ux + uy * uy;
-      add_unit((ux * ux - uy * uy) / q, 2 * ux * uy / q, theta[k]);
+      r[std::size_t(bin[k])] += 1;
+      sum_c2 += c2[k];
+      sum_s2 += s2[k];
     }
   }
+  r[nb] = sum_c2;
+  r[nb + 1] = sum_s2;
+  r[nb + 2] += double(n);
 }
 
 // [P_0 .. P_{nb-1}, S2, theta2] from summed (or averaged) row entries; theta2 unwrapped to within
