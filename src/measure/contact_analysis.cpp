@@ -185,7 +185,13 @@ void analyze_contacts(const Configuration& c, const std::vector<std::int32_t>& f
   options.validate();
   if (first.size() != second.size()) throw Error("contact analysis: pair lists differ in length");
   const std::size_t n = c.size(), npairs = first.size();
+  // The checks as one reduction that vectorises; the loop that names the pair only on failure.
+  bool bad = false;
   for (std::size_t k = 0; k < npairs; ++k) {
+    const std::size_t i = std::size_t(first[k]), j = std::size_t(second[k]);
+    bad |= (i >= n) | (j >= n) | (i == j);
+  }
+  for (std::size_t k = 0; bad && k < npairs; ++k) {
     const std::size_t i = std::size_t(first[k]), j = std::size_t(second[k]);
     if (i >= n || j >= n || i == j)
       throw Error("contact analysis: bad pair (" + std::to_string(i) + ", " + std::to_string(j) +
@@ -196,7 +202,7 @@ void analyze_contacts(const Configuration& c, const std::vector<std::int32_t>& f
   s.by_type = {};
   s.wide_side_to_side = 0;
   s.types_defined = n > 0;
-  for (std::size_t p = 0; p < n; ++p) s.types_defined = s.types_defined && c.A[p] > 0;
+  for (std::size_t p = 0; p < n; ++p) s.types_defined &= c.A[p] > 0;
   // The pair law, its classification and the contact ends in blocks (they vectorise); the
   // midpoint rule through evaluate_contact and contact_end (the same functions: the same bits).
   const ImageFrame frame(c.box);

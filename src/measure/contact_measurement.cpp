@@ -70,7 +70,11 @@ void ContactMeasurement::observe(const Configuration& c, const std::vector<std::
   if (sample <= loc_all_.last_sample())
     throw Error("contact measurement: sample numbers must increase, got " + std::to_string(sample) +
                 " after " + std::to_string(loc_all_.last_sample()));
-  for (std::size_t p = 0; p < c.size(); ++p) {
+  // One reduction that vectorises; the loop that names the particle only on failure.
+  bool off = false;
+  for (std::size_t p = 0; p < c.size(); ++p)
+    off |= std::abs(c.A[p] - alpha_ * c.R[p]) > 1e-12 * c.R[p];
+  for (std::size_t p = 0; off && p < c.size(); ++p) {
     if (std::abs(c.A[p] - alpha_ * c.R[p]) > 1e-12 * c.R[p])
       throw Error("contact measurement: particle " + std::to_string(p) +
                   " has A/R = " + std::to_string(c.A[p] / c.R[p]) +
