@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <numeric>
 #include <vector>
 
 #include "random_configs.hpp"
@@ -266,6 +267,38 @@ TEST(ContactLocation, StretchesAddedTogetherGiveTheBitsOfStretchesAddedOneByOne)
   EXPECT_TRUE(test::same_bits(together.row(), one_by_one.row()));
   EXPECT_EQ(together.flat_weight(), one_by_one.flat_weight());
   EXPECT_EQ(together.flat_weight(), 500.0);
+}
+
+// Random stretches, reversed ones and ones reaching past the flat side included, against shares
+// computed here from the bin edges alone: every flat bin gets w times its overlap with the
+// clamped stretch over the stretch's length (the binning finds the bins by formula, not by the
+// edges), the force row w f times that, and nothing lands off the flat side.
+TEST(ContactLocation, RandomStretchesShareTheirWeightByOverlapWithEveryFlatBin) {
+  test::Rng rng(77);
+  for (const double alpha : {0.3, 1.0, 4.0}) {
+    const LocationBins bins(alpha, 6, 13);
+    const std::vector<double>& e = bins.arc_edges();
+    const std::size_t nb = bins.size();
+    for (int t = 0; t < 200; ++t) {
+      LocationSample sample(bins);
+      const double lo = bins.flat_begin() + rng.uniform(-0.3, 2 * alpha + 0.3);
+      const double hi = bins.flat_begin() + rng.uniform(-0.3, 2 * alpha + 0.3);
+      const double w = rng.uniform(0.5, 2), f = rng.uniform(0.1, 3);
+      sample.add_stretch(lo, hi, w, f);
+      const double a = std::clamp(std::min(lo, hi), bins.flat_begin(), bins.flat_end());
+      const double b = std::clamp(std::max(lo, hi), bins.flat_begin(), bins.flat_end());
+      if (!(b > a)) continue;  // a point
+      const std::vector<double>& r = sample.row();
+      for (std::size_t k = 0; k < nb; ++k) {
+        const double overlap =
+            bins.is_flat(k) ? std::max(0.0, std::min(b, e[k + 1]) - std::max(a, e[k])) : 0.0;
+        EXPECT_NEAR(r[k], w * overlap / (b - a), 1e-13) << alpha << " bin " << k;
+        EXPECT_NEAR(r[nb + k], w * f * overlap / (b - a), 1e-12) << alpha << " bin " << k;
+      }
+      EXPECT_NEAR(std::accumulate(r.begin(), r.begin() + long(nb), 0.0), w, 1e-13);
+      EXPECT_EQ(sample.flat_weight(), w);
+    }
+  }
 }
 
 TEST(ContactLocation, StretchWeightIsSharedByOverlapWithTheFlatBins) {
