@@ -33,20 +33,24 @@ double director(std::complex<double> z) {
   return fold_half(0.5 * std::arg(z));
 }
 
-// For n directions: cos 2theta, sin 2theta and the bin of theta (as add_unit computes them, with
-// theta from atan2_poly, which lies in [-pi, pi] or is NaN: fold_half by selects there; NaN in
-// bin 0, where add_unit's conversion puts it on x86).
+// The bin of theta folded into [-pi/2, pi/2) (NaN: bin 0).
+inline double bin_of_folded(double t, int bins) {
+  const double f = std::floor((t + 0.5 * kPi) / kPi * bins), top = bins - 1;
+  return f > 0 ? (f < top ? f : top) : 0.0;
+}
+
+// For n directions: cos 2theta, sin 2theta and the bin of theta, with theta from atan2_poly,
+// which lies in [-pi, pi] (or is NaN): there fold_half is two selects, which vectorise. add_angle
+// folds with fold_half itself; a test compares the two.
 void unit_parts(const double* __restrict ux, const double* __restrict uy, std::size_t n, int bins,
                 double* __restrict c2, double* __restrict s2, double* __restrict bin) {
-  const double h = 0.5 * kPi, top = bins - 1;
+  const double h = 0.5 * kPi;
   for (std::size_t k = 0; k < n; ++k) {
     const double x = ux[k], y = uy[k], q = x * x + y * y;
     c2[k] = (x * x - y * y) / q;
     s2[k] = 2 * x * y / q;
     const double th = atan2_poly(y, x);
-    const double t = th >= h ? th - kPi : (th < -h ? th + kPi : th);
-    const double f = std::floor((t + h) / kPi * bins);
-    bin[k] = f > 0 ? (f < top ? f : top) : 0.0;
+    bin[k] = bin_of_folded(th >= h ? th - kPi : (th < -h ? th + kPi : th), bins);
   }
 }
 
@@ -83,29 +87,28 @@ void OrientationHistogram::begin_sample(long long sample) {
   blocks_.begin_sample(sample);
 }
 
-void OrientationHistogram::add_unit(double c2, double s2, double theta) {
+void OrientationHistogram::add_parts(double c2, double s2, double bin) {
   double* r = blocks_.open_row("an angle");
-  const double t = fold_half(theta);
-  const int k = std::clamp(int(std::floor((t + 0.5 * kPi) / kPi * nb_)), 0, nb_ - 1);
-  r[std::size_t(k)] += 1;
+  r[std::size_t(bin)] += 1;
   r[std::size_t(nb_)] += c2;
   r[std::size_t(nb_) + 1] += s2;
   r[std::size_t(nb_) + 2] += 1;
 }
 
 void OrientationHistogram::add(double ux, double uy) {
-  const double q = ux * ux + uy * uy;
-  add_unit((ux * ux - uy * uy) / q, 2 * ux * uy / q, atan2_poly(uy, ux));  // theta for the bin
+  double c2, s2, bin;  // what add_sample computes, for one direction
+  unit_parts(&ux, &uy, 1, nb_, &c2, &s2, &bin);
+  add_parts(c2, s2, bin);
 }
 
 void OrientationHistogram::add_angle(double theta) {
-  add_unit(std::cos(2 * theta), std::sin(2 * theta), theta);
+  add_parts(std::cos(2 * theta), std::sin(2 * theta), bin_of_folded(fold_half(theta), nb_));
 }
 
 void OrientationHistogram::add_sample(long long sample, const Configuration& c) {
   begin_sample(sample);
   double* r = blocks_.open_row("an angle");
-  // What add_unit does for each particle, with the angles, cos 2theta, sin 2theta and bins of a
+  // What add does for each particle, with the angles, cos 2theta, sin 2theta and bins of a
   // chunk in a loop that vectorises, and the two sums in registers, in the same order (the same
   // bits; the counts are small integers, exact in any order).
   constexpr std::size_t kChunk = 64;

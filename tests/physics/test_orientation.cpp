@@ -118,6 +118,16 @@ TEST(Orientation, UnitVectorsAndAnglesAgree) {
       b.add(std::cos(t), std::sin(t));
     }
   }
+  // Every bin's centre in every period from -3 pi to 3 pi (two folds, by selects in add and by
+  // fold_half in add_angle), far from the edges.
+  a.begin_sample(5);
+  b.begin_sample(5);
+  for (int m = -3; m < 3; ++m)
+    for (int k = 0; k < 12; ++k) {
+      const double t = -0.5 * kPi + kPi * (k + 0.5) / 12 + m * kPi;
+      a.add_angle(t);
+      b.add(std::cos(t), std::sin(t));
+    }
   const OrientationResult ra = a.result(), rb = b.result();
   EXPECT_EQ(ra.P, rb.P);
   EXPECT_NEAR(ra.S2, rb.S2, 1e-14);

@@ -57,7 +57,7 @@ class OrientationHistogram {
 
  private:
   // Row layout: counts[nb], sum cos 2theta, sum sin 2theta, count, samples.
-  void add_unit(double c2, double s2, double theta);
+  void add_parts(double c2, double s2, double bin);  // one direction into the open row
   std::vector<double> evaluate(const std::vector<double>& s, const std::vector<double>& ref) const;
 
   int nb_;
