@@ -88,7 +88,11 @@ TEST(LocationBins, FoldKeepsArcsBelowTheHalfPerimeterAsTheGeneralFormDoes) {
       if (!(l < H)) continue;
       ASSERT_LT(std::floor(l / H), 1.0) << alpha << " " << l;  // the general form: l - H * 0
       EXPECT_EQ(b.fold(l), l) << alpha << " " << l;
-      EXPECT_LT(b.bin_of_arc(l), b.size());
+      // The bin by formula lies between its edges (to rounding at an edge).
+      const std::size_t k = b.bin_of_arc(l);
+      ASSERT_LT(k, b.size());
+      EXPECT_GE(l, b.arc_edges()[k] - 1e-12) << alpha << " " << l;
+      EXPECT_LE(l, b.arc_edges()[k + 1] + 1e-12) << alpha << " " << l;
     }
     EXPECT_EQ(b.bin_of_arc(std::nextafter(H, 0.0)), b.size() - 1) << alpha;
     EXPECT_EQ(b.fold(H), 0.0) << alpha;
