@@ -49,7 +49,8 @@ constexpr char kUsage[] =
     "fast and reference kernels on the same state, the parts of a step in ns per particle-step\n"
     "(force evaluations 1 and 2, the O(N) rest: rates, predictor, corrector, rotation, wrap and\n"
     "the list bound; list builds with reorders), and the extra cost of the measurement suite\n"
-    "every 100 steps (the median over pairs of 100-step chunks with and without a sample).\n"
+    "every 100 steps (the median over pairs of 100-step chunks with and without a sample; and\n"
+    "best/100: the fastest sampled step less the fastest plain one, over 100 plain steps).\n"
     "  --steps S        timed steps per case at N <= 1024 (default 20000; S 1024/N above, at\n"
     "                   least 200; the reference kernel runs a quarter of them)\n"
     "  --warmup W       steps after the start-up relaxation before timing, at every N (default\n"
@@ -161,23 +162,31 @@ void run_case(const Case& c, std::size_t N, long long steps, long long warmup) {
   HeunIntegrator measured(ip, fast.state());
   Sampler sampler(measured.mobility(), ip.gdot, c.alpha, ContactMeasurementOptions{});
   HeunIntegrator unmeasured(ip, fast.state());
+  // best/100 takes the fastest sampled step against the fastest first step of an unsampled
+  // chunk, over 100 plain steps: the cost at the machine's best speed, which a machine that
+  // changes speed within a chunk moves less than the medians.
   std::vector<double> extra, plain;
+  double best_sampled = INFINITY, best_plain = INFINITY;
   for (long long done = 0; done < steps; done += 100) {
-    const double tu = time_steps(unmeasured, 100);
-    const double tm = time_steps(measured, 100, &sampler, 100);
+    const double pu = time_steps(unmeasured, 1);
+    const double tu = pu + time_steps(unmeasured, 99);
+    const double ps = time_steps(measured, 1, &sampler, 1);
+    const double tm = ps + time_steps(measured, 99);
     extra.push_back(tm - tu), plain.push_back(tu);
+    best_sampled = std::min(best_sampled, ps), best_plain = std::min(best_plain, pu);
   }
   const double sample_cost = median(extra), chunk = median(plain);
+  const double best = (best_sampled - best_plain) / (100 * best_plain);
   const double ns_fast = tf / double(steps) / double(N) * 1e9;
   const double ns_ref = tr / double(ref_steps) / double(N) * 1e9;
   const Parts pf = parts_of(times, N), pr = parts_of(ref_times, N);
   const double kernel_speedup = (pr.f1 + pr.f2) / (pf.f1 + pf.f2);
   std::printf(
       "%6.3g %6.3f %6zu %7.2f %9.0f %8.1f %7.1f %7.1f %7.1f %7.2f %8.1f %7.2f %7.2f %6lld %5lld "
-      "%+10.1f%% %9.0f\n",
+      "%+10.1f%% %9.0f %+8.1f%%\n",
       c.alpha, c.phi, N, double(fast.neighbor_list().size()) / double(N), double(steps) / tf,
       ns_fast, pf.f1, pf.f2, pf.on, pf.lists, ns_ref, ns_ref / ns_fast, kernel_speedup, rebuilds,
-      reorders, 100.0 * sample_cost / chunk, sample_cost * 1e6);
+      reorders, 100.0 * sample_cost / chunk, sample_cost * 1e6, 100.0 * best);
   std::fflush(stdout);
 }
 
@@ -236,9 +245,10 @@ int main(int argc, char** argv) {
       "# predictor, corrector, rotation, wrap, list bound) and list builds with reorders; the\n"
       "# reference kernel's whole step, the speed-up of the step and of the force evaluations\n",
       steps, warmup);
-  std::printf("%6s %6s %6s %7s %9s %8s %7s %7s %7s %7s %8s %7s %7s %6s %5s %11s %9s\n", "alpha",
+  std::printf("%6s %6s %6s %7s %9s %8s %7s %7s %7s %7s %8s %7s %7s %6s %5s %11s %9s %9s\n", "alpha",
               "phi", "N", "pairs/N", "steps/s", "ns/(N s)", "force1", "force2", "O(N)", "lists",
-              "ref step", "step x", "force x", "builds", "sorts", "measure/100", "us/sample");
+              "ref step", "step x", "force x", "builds", "sorts", "measure/100", "us/sample",
+              "best/100");
   for (const std::size_t N : sizes) {
     const double scale = N > 1024 ? 1024.0 / double(N) : 1.0;
     const long long s = std::max(200LL, std::llround(double(steps) * scale));
