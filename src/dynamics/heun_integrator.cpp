@@ -73,6 +73,8 @@ void HeunIntegrator::init_workspace() {
   dnx_.assign(n, 0.0), dny_.assign(n, 0.0), pdnx_.assign(n, 0.0), pdny_.assign(n, 0.0);
   f1_.resize(n), f2_.resize(n), k1_.resize(n), k2_.resize(n);
   angle_.assign(n, 0.0), new_ux_.assign(n, 0.0), new_uy_.assign(n, 0.0), motion_.assign(n, 0.0);
+  near_.reach = p_.near_reach;
+  near_.valid = false;
 }
 
 // Sorts every per-particle array along the cell grid of `by` (the configuration the list is built
@@ -139,9 +141,29 @@ inline double motion(double dnx, double dny, double A, double ux, double uy, dou
 // a position outside the box.
 constexpr int kBad = 1, kBigAngle = 2, kOut = 4;
 
+// The near list's motion of a particle in a stage or step: |non-affine displacement| (bounded by
+// |dx| + |dy|) plus A |angle| (the tips' sweep: a chord is no longer than its arc), as an unsigned
+// bit pattern: for values >= 0 (NaN above all) its maximum is the floating-point one, and an
+// integer maximum vectorises where a floating-point one does not without -ffinite-math-only.
+inline std::uint64_t motion_bits(double sx, double sy, double A, double angle) {
+  const double m = std::abs(std::abs(sx) + std::abs(sy) + A * std::abs(angle));
+  std::uint64_t b;
+  std::memcpy(&b, &m, sizeof b);
+  return b;
+}
+inline double from_bits(std::uint64_t b) {
+  double m;
+  std::memcpy(&m, &b, sizeof m);
+  return m;
+}
+// Added to each stage's largest motion for what the motions above leave out: the rounding of
+// positions (about 1e-16 L per operation), of the rotation (about 1e-16 A) and of the
+// displacements themselves.
+constexpr double kStepRounding = 1e-11;
+
 // Stage 1 after the first force evaluation, one pass: the rates k1, the predictor
-// x* = x + dt k1 (unwrapped), the rotated spines and each particle's motion for the second list
-// check.
+// x* = x + dt k1 (unwrapped), the rotated spines, each particle's motion for the second list
+// check and the largest motion of this stage (motion_bits) for the near list's.
 // The arrays do not overlap (restrict: the loop vectorises).
 int stage1(std::size_t n, double dt, double gdot, const double* __restrict x,
            const double* __restrict y, const double* __restrict ux, const double* __restrict uy,
@@ -150,8 +172,9 @@ int stage1(std::size_t n, double dt, double gdot, const double* __restrict x,
            const double* __restrict inv_area, const double* __restrict inv_ia,
            const double* __restrict aniso, const double* __restrict rx, const double* __restrict ry,
            double* __restrict px, double* __restrict py, double* __restrict pux,
-           double* __restrict puy, double* __restrict mot) {
+           double* __restrict puy, double* __restrict mot, std::uint64_t& most) {
   int bad = 0, big = 0;
+  std::uint64_t top = 0;
   for (std::size_t i = 0; i < n; ++i) {
     double v1x, v1y, w1;
     rates_of(gdot, y[i], ux[i], uy[i], fx[i], fy[i], tau[i], inv_area[i], inv_ia[i], aniso[i], v1x,
@@ -161,15 +184,18 @@ int stage1(std::size_t n, double dt, double gdot, const double* __restrict x,
     py[i] = y[i] + dt * v1y;
     // The predictor's non-affine displacements, kept in registers (predicted_displacements()
     // stores them where they are needed).
-    const double ddx = dnx[i] + dt * fx[i] * inv_area[i];
-    const double ddy = dny[i] + dt * fy[i] * inv_area[i];
+    const double sx = dt * fx[i] * inv_area[i], sy = dt * fy[i] * inv_area[i];
+    const double ddx = dnx[i] + sx, ddy = dny[i] + sy;
     double ox, oy;
     rotate_small(ux[i], uy[i], a, ox, oy);
     pux[i] = ox, puy[i] = oy;
     mot[i] = motion(ddx, ddy, A[i], ox, oy, rx[i], ry[i]);
+    const std::uint64_t m = motion_bits(sx, sy, A[i], a);
+    top = m > top ? m : top;
     bad |= nonfinite(px[i] + py[i] + a + ddx + ddy);
     big |= !(std::abs(a) < 0.05);  // also catches NaN
   }
+  most = top;
   return (bad ? kBad : 0) | (big ? kBigAngle : 0);
 }
 
@@ -177,8 +203,8 @@ int stage1(std::size_t n, double dt, double gdot, const double* __restrict x,
 // stage-1 forces and the state as the step began: the bits of stage 1, and three arrays fewer to
 // stream than reading them back) and k2 at the predictor, the corrector
 // x += h (k1 + k2) (h = dt/2) with theta and the non-affine displacements, the rotated
-// spines (into nux, nuy) and each particle's motion for the next step's first list check; whether
-// a position left the box (kOut).
+// spines (into nux, nuy), each particle's motion for the next step's first list check and the
+// largest motion of the step (motion_bits); whether a position left the box (kOut).
 int stage2(std::size_t n, double h, double gdot, double L, const double* __restrict py,
            const double* __restrict pux, const double* __restrict puy, const double* __restrict A,
            const double* __restrict f1x, const double* __restrict f1y,
@@ -189,8 +215,9 @@ int stage2(std::size_t n, double h, double gdot, double L, const double* __restr
            const double* __restrict ux, const double* __restrict uy, double* __restrict x,
            double* __restrict y, double* __restrict theta, double* __restrict angle,
            double* __restrict dnx, double* __restrict dny, double* __restrict nux,
-           double* __restrict nuy, double* __restrict mot) {
+           double* __restrict nuy, double* __restrict mot, std::uint64_t& most) {
   int bad = 0, big = 0, out = 0;
+  std::uint64_t top = 0;
   const double half = 0.5 * L;
   for (std::size_t i = 0; i < n; ++i) {
     double v1x, v1y, w1, v2x, v2y, w2;
@@ -203,9 +230,12 @@ int stage2(std::size_t n, double h, double gdot, double L, const double* __restr
     const double dth = h * (w1 + w2);
     theta[i] += dth;
     angle[i] = dth;
-    const double ddx = dnx[i] + h * (f1x[i] + f2x[i]) * inv_area[i];
-    const double ddy = dny[i] + h * (f1y[i] + f2y[i]) * inv_area[i];
+    const double sx = h * (f1x[i] + f2x[i]) * inv_area[i];
+    const double sy = h * (f1y[i] + f2y[i]) * inv_area[i];
+    const double ddx = dnx[i] + sx, ddy = dny[i] + sy;
     dnx[i] = ddx, dny[i] = ddy;
+    const std::uint64_t m = motion_bits(sx, sy, A[i], dth);
+    top = m > top ? m : top;
     bad |= nonfinite(xi + yi + dth + ddx + ddy);
     big |= !(std::abs(dth) < 0.05);
     // Box::wrap leaves a point with 0 < x < L, -L/2 <= y < L/2 as it is (bit for bit); the rare
@@ -217,6 +247,7 @@ int stage2(std::size_t n, double h, double gdot, double L, const double* __restr
     nux[i] = ox, nuy[i] = oy;
     mot[i] = motion(ddx, ddy, A[i], ox, oy, rx[i], ry[i]);
   }
+  most = top;
   return (bad ? kBad : 0) | (big ? kBigAngle : 0) | (out ? kOut : 0);
 }
 
@@ -318,12 +349,27 @@ void HeunIntegrator::step(StepObserver* obs) {
     check_finite_for_build(cfg_, dnx_, dny_, 1);
     if (p_.reorder != IntegratorParams::Reorder::Off) reorder(cfg_);
     nl_.build(cfg_, strain_);
+    near_.valid = false;
     std::fill(dnx_.begin(), dnx_.end(), 0.0);
     std::fill(dny_.begin(), dny_.end(), 0.0);
   }
   clock.lap(&t_lists);
-  if (hook_) hook_(cfg_, nl_, 1);
-  compute_forces(cfg_, nl_, p_.kernel, obs ? Extras::Yes : Extras::No, f1_);
+  // The near list where it will, by the bound, still hold at the predictor if that moves twice as
+  // much as the last step did (stage 2 checks again with the predictor's own motion; with once,
+  // half the lists ran out at stage 2, which then evaluated the whole list as well as the next
+  // stage 1); else the whole list, taking the near list.
+  const Extras ex1 = obs ? Extras::Yes : Extras::No;
+  const bool near_on = p_.near_reach > 0;
+  const double rc = nl_.interaction_range(), strain_pred = strain_ + gdot * dt;
+  const bool near1 = near_on && near_.holds(2 * last_step_motion_, strain_pred, rc);
+  if (hook_) hook_(cfg_, nl_, near1 ? &near_ : nullptr, 1);
+  if (near1) {
+    compute_forces(cfg_, near_, p_.kernel, ex1, f1_);
+    ++near_evaluations_;
+  } else {
+    compute_forces(cfg_, nl_, p_.kernel, ex1, f1_, near_on ? &near_ : nullptr);
+    if (near_on) near_.taken(strain_);
+  }
   check_forces(f1_, 1);
   clock.lap(&t_f1);
 
@@ -333,11 +379,13 @@ void HeunIntegrator::step(StepObserver* obs) {
   pred_.box = cfg_.box;
   pred_.box.advance_strain(gdot * dt);
   const NeighborList::Reference& ref = nl_.reference();
+  std::uint64_t most = 0;
   int flags = stage1(n, dt, gdot, cfg_.x.data(), cfg_.y.data(), cfg_.ux.data(), cfg_.uy.data(),
                      cfg_.A.data(), dnx_.data(), dny_.data(), f1_.fx.data(), f1_.fy.data(),
                      f1_.tau.data(), mob_.inv_area.data(), mob_.inv_inertia_area.data(),
                      mob_.anisotropy.data(), ref.ux.data(), ref.uy.data(), pred_.x.data(),
-                     pred_.y.data(), pred_.ux.data(), pred_.uy.data(), motion_.data());
+                     pred_.y.data(), pred_.ux.data(), pred_.uy.data(), motion_.data(), most);
+  const double pred_motion = from_bits(most) + kStepRounding;
   // The stage-1 rates as arrays only where they are read: the observer, the error, the fix.
   if (obs || flags) compute_rates(cfg_, f1_, mob_, gdot, k1_);
   if (flags & kBad) nonfinite_error(cfg_, dnx_, dny_, k1_, 1);
@@ -356,12 +404,12 @@ void HeunIntegrator::step(StepObserver* obs) {
     clock.lap(&t_obs);
   }
 
-  const double strain_pred = strain_ + gdot * dt;
   if (nl_.bound_reached(pm.m1, pm.m2, strain_pred)) {
     predicted_displacements();
     check_finite_for_build(pred_, pdnx_, pdny_, 2);
     if (p_.reorder != IntegratorParams::Reorder::Off) reorder(pred_);
     nl_.build(pred_, strain_pred);
+    near_.valid = false;  // of the old list's pairs and order
     // The list now starts at the predictor: measure the rest of the step from there.
     for (std::size_t i = 0; i < n; ++i) {
       dnx_[i] = -dt * f1_.fx[i] * mob_.inv_area[i];
@@ -369,8 +417,14 @@ void HeunIntegrator::step(StepObserver* obs) {
     }
   }
   clock.lap(&t_lists);
-  if (hook_) hook_(pred_, nl_, 2);
-  compute_forces(pred_, nl_, p_.kernel, Extras::No, f2_);
+  const bool near2 = near_on && near_.holds(pred_motion, strain_pred, rc);
+  if (hook_) hook_(pred_, nl_, near2 ? &near_ : nullptr, 2);
+  if (near2) {
+    compute_forces(pred_, near_, p_.kernel, Extras::No, f2_);
+    ++near_evaluations_;
+  } else {
+    compute_forces(pred_, nl_, p_.kernel, Extras::No, f2_);
+  }
   check_forces(f2_, 2);
   clock.lap(&t_f2);
 
@@ -382,7 +436,9 @@ void HeunIntegrator::step(StepObserver* obs) {
                  f2_.fy.data(), f2_.tau.data(), mob_.inv_area.data(), mob_.inv_inertia_area.data(),
                  mob_.anisotropy.data(), ref2.ux.data(), ref2.uy.data(), cfg_.ux.data(),
                  cfg_.uy.data(), cfg_.x.data(), cfg_.y.data(), cfg_.theta.data(), angle_.data(),
-                 dnx_.data(), dny_.data(), new_ux_.data(), new_uy_.data(), motion_.data());
+                 dnx_.data(), dny_.data(), new_ux_.data(), new_uy_.data(), motion_.data(), most);
+  last_step_motion_ = from_bits(most) + kStepRounding;
+  near_.motion += last_step_motion_;
   if (flags & kBad) {
     compute_rates(pred_, f2_, mob_, gdot, k2_);
     // The predictor's displacements were finite (stage 1 checks them): named by the predictor's

@@ -127,7 +127,7 @@ inline void scatter8(Accum* acc, const std::int32_t* fi, const std::int32_t* se,
 }  // namespace
 
 void fast_forces(const Configuration& c, const std::int32_t* first, const std::int32_t* second,
-                 std::size_t npairs, bool extras, bool gaps, ForceResult& out) {
+                 std::size_t npairs, bool extras, bool gaps, ForceResult& out, NearOut* near) {
   const std::size_t n = c.size();
   thread_local std::vector<ParticleRecord> records;
   pack_records(c, records);
@@ -139,10 +139,24 @@ void fast_forces(const Configuration& c, const std::int32_t* first, const std::i
   for (std::size_t b = 0; b < npairs; b += kBlock) {
     const int m = int(std::min<std::size_t>(kBlock, npairs - b));
     gather_block(records.data(), first + b, second + b, m, l);
-    if (extras)
+    if (near) {
+      if (extras)
+        evaluate_lanes<true, true>(&l, &lo, frame, near->reach);
+      else
+        evaluate_lanes<false, true>(&l, &lo, frame, near->reach);
+      // In pair order without branches: every lane is written, the count moves past the near
+      // ones (the room holds every pair).
+      std::size_t q = near->count;
+      for (int k = 0; k < m; ++k) {
+        near->first[q] = first[b + k], near->second[q] = second[b + k];
+        q += lo.near[k] != 0.0;
+      }
+      near->count = q;
+    } else if (extras) {
       evaluate_lanes<true>(&l, &lo, frame);
-    else
+    } else {
       evaluate_lanes<false>(&l, &lo, frame);
+    }
 #if defined(__AVX512F__)
     if (m == kBlock) {
       // Blocks with only ordinary lanes (nearly all): no per-lane tests.

@@ -4,9 +4,11 @@
 
 namespace sphero {
 
-void compute_forces(const Configuration& c, const std::vector<std::int32_t>& first,
-                    const std::vector<std::int32_t>& second, KernelKind kernel, Extras extras,
-                    ForceResult& out) {
+namespace {
+
+void forces_over(const Configuration& c, const std::int32_t* first, const std::int32_t* second,
+                 std::size_t npairs, KernelKind kernel, Extras extras, ForceResult& out,
+                 NearList* take) {
   // The fast kernel writes every entry (its per-particle sums start at +0, so they are never -0
   // and equal 0 + sum bit for bit): clearing first would be a pass over 3 arrays for nothing.
   if (kernel == KernelKind::Reference)
@@ -22,15 +24,36 @@ void compute_forces(const Configuration& c, const std::vector<std::int32_t>& fir
     out.min_gap.assign(c.size(), std::numeric_limits<double>::infinity());
   else
     out.min_gap.clear();
+  // The near list is written in place (at most every pair is near): sized to the pairs first,
+  // cut to what was taken after.
+  detail::NearOut near;
+  if (take) {
+    take->first.resize(npairs), take->second.resize(npairs);
+    near = {take->reach, take->first.data(), take->second.data(), 0};
+  }
   if (kernel == KernelKind::Reference)
-    detail::reference_forces(c, first.data(), second.data(), first.size(), ex, gaps, out);
+    detail::reference_forces(c, first, second, npairs, ex, gaps, out, take ? &near : nullptr);
   else
-    detail::fast_forces(c, first.data(), second.data(), first.size(), ex, gaps, out);
+    detail::fast_forces(c, first, second, npairs, ex, gaps, out, take ? &near : nullptr);
+  if (take) take->first.resize(near.count), take->second.resize(near.count);
+}
+
+}  // namespace
+
+void compute_forces(const Configuration& c, const std::vector<std::int32_t>& first,
+                    const std::vector<std::int32_t>& second, KernelKind kernel, Extras extras,
+                    ForceResult& out, NearList* take) {
+  forces_over(c, first.data(), second.data(), first.size(), kernel, extras, out, take);
 }
 
 void compute_forces(const Configuration& c, const NeighborList& nl, KernelKind kernel,
-                    Extras extras, ForceResult& out) {
-  compute_forces(c, nl.first(), nl.second(), kernel, extras, out);
+                    Extras extras, ForceResult& out, NearList* take) {
+  compute_forces(c, nl.first(), nl.second(), kernel, extras, out, take);
+}
+
+void compute_forces(const Configuration& c, const NearList& near, KernelKind kernel, Extras extras,
+                    ForceResult& out) {
+  forces_over(c, near.first.data(), near.second.data(), near.size(), kernel, extras, out, nullptr);
 }
 
 }  // namespace sphero

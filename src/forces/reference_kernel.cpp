@@ -6,7 +6,7 @@
 namespace sphero::detail {
 
 void reference_forces(const Configuration& c, const std::int32_t* first, const std::int32_t* second,
-                      std::size_t npairs, bool extras, bool gaps, ForceResult& out) {
+                      std::size_t npairs, bool extras, bool gaps, ForceResult& out, NearOut* near) {
   const ImageFrame frame(c.box);
   for (std::size_t k = 0; k < npairs; ++k) {
     const std::size_t i = first[k], j = second[k];
@@ -14,6 +14,10 @@ void reference_forces(const Configuration& c, const std::int32_t* first, const s
     frame.nearest_image(dx, dy);
     PairLaw law({dx, dy, c.ux[i], c.uy[i], c.ux[j], c.uy[j], c.A[i], c.A[j]}, c.R[i], c.R[j]);
     law.evaluate();
+    if (near && (law.crossed || law.r < law.d + near->reach)) {
+      near->first[near->count] = first[k], near->second[near->count] = second[k];
+      ++near->count;
+    }
     Contact ct;
     ContactStatus st = ContactStatus::Apart;
     if (law.near_parallel) {

@@ -13,6 +13,7 @@
 #include "random_configs.hpp"
 #include "sphero/forces/contact.hpp"
 #include "sphero/forces/force_field.hpp"
+#include "sphero/geometry/spine_geometry.hpp"
 
 namespace sphero {
 namespace {
@@ -137,6 +138,75 @@ TEST_P(KernelsAgree, FastMatchesReferenceOnDenseRandomConfigurations) {
 
 INSTANTIATE_TEST_SUITE_P(Alphas, KernelsAgree, ::testing::Values(0.0, 0.01, 1.0, 4.0));
 
+// The near list (near_list.hpp) that an evaluation takes: the pairs of its list whose spine
+// distance (closest_points, the branchy form) is below d + reach, in the list's order, the same
+// from both kernels; the taking evaluation's results are those of a plain one, and forces over the
+// near list have the bits of forces over the whole list (pairs apart add only zeros).
+TEST(NearList, HoldsThePairsWithinReachAndItsForcesHaveTheBitsOfTheWholeList) {
+  for (const double alpha : {0.0, 0.01, 1.0, 4.0}) {
+    const Configuration c = dense({alpha, 128, 106});
+    NeighborList nl(0.3);
+    nl.build(c, 0.0);
+    const ForceResult whole = [&] {
+      ForceResult r;
+      compute_forces(c, nl, KernelKind::Reference, Extras::Yes, r);
+      return r;
+    }();
+    for (const double reach : {0.0, 0.02, 0.1, 0.3}) {
+      // Which pairs are within reach, by the branchy distance; those within rounding of the
+      // edge may go either way.
+      std::vector<int> expect(nl.size());  // 1 in, 0 out, -1 either
+      long long within = 0;
+      for (std::size_t k = 0; k < nl.size(); ++k) {
+        const std::int32_t i = nl.first()[k], j = nl.second()[k];
+        double dx = c.x[i] - c.x[j], dy = c.y[i] - c.y[j];
+        c.box.nearest_image(dx, dy);
+        const ClosestPoints cp =
+            closest_points({dx, dy, c.ux[i], c.uy[i], c.ux[j], c.uy[j], c.A[i], c.A[j]});
+        const double edge = c.R[i] + c.R[j] + reach;
+        expect[k] = cp.crossed || cp.r < edge - 1e-12 ? 1 : (cp.r > edge + 1e-12 ? 0 : -1);
+        within += expect[k] == 1;
+      }
+      std::vector<std::int32_t> taken_first;
+      for (const KernelKind kind : {KernelKind::Reference, KernelKind::Fast}) {
+        const char* what = kind == KernelKind::Fast ? "fast" : "reference";
+        NearList near;
+        near.reach = reach;
+        ForceResult taking;
+        compute_forces(c, nl, kind, Extras::Yes, taking, &near);
+        expect_same_bits(whole, taking, what);
+        // A subsequence of the list in its order: walk both.
+        std::size_t k = 0;
+        for (std::size_t q = 0; q < near.size(); ++q, ++k) {
+          while (k < nl.size() &&
+                 (nl.first()[k] != near.first[q] || nl.second()[k] != near.second[q])) {
+            ASSERT_NE(expect[k], 1) << what << " reach " << reach << ": pair " << k << " left out";
+            ++k;
+          }
+          ASSERT_LT(k, nl.size()) << what << " reach " << reach << ": not in list order";
+          ASSERT_NE(expect[k], 0) << what << " reach " << reach << ": pair " << k << " taken";
+        }
+        for (; k < nl.size(); ++k) ASSERT_NE(expect[k], 1) << what << ": pair " << k << " left out";
+        EXPECT_GE(static_cast<long long>(near.size()), within);
+        if (kind == KernelKind::Reference)
+          taken_first = near.first;
+        else
+          EXPECT_EQ(near.first, taken_first) << "the kernels take different lists";
+        ForceResult over;
+        compute_forces(c, near, kind, Extras::Yes, over);
+        expect_same_bits(whole, over, what);
+        if (reach == 0.0) {
+          EXPECT_EQ(static_cast<long long>(near.size()), whole.contacts);
+        } else if (reach < nl.skin()) {
+          EXPECT_LT(near.size(), nl.size());  // it leaves pairs out
+        } else {
+          EXPECT_EQ(near.size(), nl.size());  // the list's own reach: every pair
+        }
+      }
+    }
+  }
+}
+
 // A result reused from another evaluation (the integrator keeps two) holds nothing of it: the
 // fast kernel writes every entry instead of clearing first, the reference kernel clears.
 TEST(ForceField, AReusedResultHoldsNothingOfItsLastEvaluation) {
@@ -210,6 +280,24 @@ TEST(ForceField, CrossingDetectedByBothKernelsWithTheSamePair) {
     EXPECT_EQ(fast.crossed_j, fj) << alpha;
     // Everything else still agrees (the crossed pairs contribute nothing to either).
     expect_same_bits(ref, fast, "with crossings");
+    // A near list holds crossed pairs, however far apart the spine ends are (an X through the
+    // middle of two long rods): forces over it find the same first crossing.
+    for (const KernelKind kind : {KernelKind::Reference, KernelKind::Fast}) {
+      NearList near;
+      near.reach = 0;
+      ForceResult taking, over;
+      compute_forces(c, a, b, kind, Extras::Gaps, taking, &near);
+      compute_forces(c, near, kind, Extras::Gaps, over);
+      for (const auto& [m, q] : {std::pair<std::int32_t, std::int32_t>{17, 90}, {3, 40}}) {
+        bool held = false;
+        for (std::size_t k = 0; k < near.size(); ++k)
+          held |= near.first[k] == m && near.second[k] == q;
+        EXPECT_TRUE(held) << alpha << ": crossed pair " << m << ", " << q << " left out";
+      }
+      EXPECT_EQ(over.crossed_i, fi) << alpha;
+      EXPECT_EQ(over.crossed_j, fj) << alpha;
+      expect_same_bits(ref, over, "over the near list, with crossings");
+    }
     // Through the Lees-Edwards boundary: the crossing is found at the image.
     Configuration moved = c;
     moved.y[fj] += moved.box.L;

@@ -82,13 +82,20 @@ using PairSet = std::set<std::pair<std::int32_t, std::int32_t>>;
 
 struct ContactAudit {
   long long stages = 0, touching = 0, missed = 0, crossed = 0, outside = 0;
+  // Stages whose forces ran over the near list, the touching pairs checked there, missed there.
+  long long near_stages = 0, near_touching = 0, near_missed = 0;
 };
 
-// Touching pairs by brute force over all pairs (nearest image, the contact law) against the list.
-void audit(const Configuration& c, const NeighborList& nl, ContactAudit& a) {
-  PairSet listed;
+// Touching pairs by brute force over all pairs (nearest image, the contact law) against the list
+// and, where the stage's forces run over it, the near list.
+void audit(const Configuration& c, const NeighborList& nl, const NearList* near, ContactAudit& a) {
+  PairSet listed, near_listed;
   for (std::size_t k = 0; k < nl.size(); ++k) listed.insert({nl.first()[k], nl.second()[k]});
+  if (near)
+    for (std::size_t k = 0; k < near->size(); ++k)
+      near_listed.insert({near->first[k], near->second[k]});
   ++a.stages;
+  a.near_stages += near != nullptr;
   for (std::size_t i = 0; i < c.size(); ++i) {
     if (c.y[i] < -0.5 * c.box.L || c.y[i] >= 0.5 * c.box.L) ++a.outside;
     for (std::size_t j = i + 1; j < c.size(); ++j) {
@@ -101,6 +108,9 @@ void audit(const Configuration& c, const NeighborList& nl, ContactAudit& a) {
       if (st == ContactStatus::Crossed) ++a.crossed;
       ++a.touching;
       if (!listed.count({std::int32_t(i), std::int32_t(j)})) ++a.missed;
+      if (!near) continue;
+      ++a.near_touching;
+      if (!near_listed.count({std::int32_t(i), std::int32_t(j)})) ++a.near_missed;
     }
   }
 }
@@ -109,6 +119,7 @@ struct DenseCase {
   double alpha, phi;
   std::size_t N;
   double gdot;
+  double near_reach = IntegratorParams{}.near_reach;
 };
 
 class ListNeverMisses : public ::testing::TestWithParam<DenseCase> {};
@@ -119,9 +130,12 @@ TEST_P(ListNeverMisses, AtEveryStageThroughSeveralStrainWraps) {
   Configuration c = test::relaxed_configuration(k.alpha, k.phi, N, 42);
   IntegratorParams p;
   p.gdot = k.gdot;
+  p.near_reach = k.near_reach;
   HeunIntegrator h(p, c);
   ContactAudit a;
-  h.set_stage_hook([&](const Configuration& cc, const NeighborList& nl, int) { audit(cc, nl, a); });
+  h.set_stage_hook([&](const Configuration& cc, const NeighborList& nl, const NearList* near, int) {
+    audit(cc, nl, near, a);
+  });
   const double strain = 2.6;  // gamma wraps twice at least
   const long long steps = std::llround(strain / (p.gdot * p.dt));
   int wraps = 0;
@@ -134,9 +148,16 @@ TEST_P(ListNeverMisses, AtEveryStageThroughSeveralStrainWraps) {
   std::cout << "alpha " << k.alpha << " phi " << k.phi << " N " << N << " gdot " << k.gdot << ": "
             << a.stages << " stages, " << a.touching << " touching pairs checked, " << a.missed
             << " missed, " << h.list_builds() << " list builds, " << wraps << " wraps, "
-            << a.outside << " predictor positions outside the cell\n";
+            << a.outside << " predictor positions outside the cell; near list (reach "
+            << k.near_reach << ") at " << a.near_stages << " stages, taken " << h.near_list().takes
+            << " times, " << a.near_touching << " touching pairs checked, " << a.near_missed
+            << " missed\n";
   EXPECT_EQ(a.stages, 2 * steps);
   EXPECT_EQ(a.missed, 0);
+  EXPECT_EQ(a.near_missed, 0);
+  EXPECT_EQ(a.near_stages, h.near_evaluations());
+  EXPECT_GT(a.near_stages, a.stages / 5);  // the near list's bound is tested, not bypassed
+  EXPECT_GT(h.near_list().takes, 100);
   EXPECT_EQ(a.crossed, 0);
   EXPECT_GE(wraps, 2);
   EXPECT_GT(a.touching, 5 * a.stages);  // dense: the check is not vacuous
@@ -167,7 +188,9 @@ TEST(ListUnderShear, PairShearedIntoContactFromBeyondTheSkin) {
   HeunIntegrator h(p, c);
   ASSERT_EQ(h.neighbor_list().size(), 0u);
   ContactAudit a;
-  h.set_stage_hook([&](const Configuration& cc, const NeighborList& nl, int) { audit(cc, nl, a); });
+  h.set_stage_hook([&](const Configuration& cc, const NeighborList& nl, const NearList* near, int) {
+    audit(cc, nl, near, a);
+  });
   for (int s = 0; s < 6000; ++s) h.step();  // strain 12: in contact and out again
   const Configuration& f = h.configuration();
   double dx = f.x[0] - f.x[1], dy = f.y[0] - f.y[1];
@@ -276,6 +299,93 @@ TEST(HeunKernels, FastAndReferenceGiveTheSameBitsAndEachIsBitReproducible) {
     for (std::size_t i = 0; i < c.size(); ++i)
       dmax = std::max(dmax, std::abs(f1.config.y[i] - c.y[i]));
     EXPECT_GT(dmax, 1e-3) << alpha;
+  }
+}
+
+// The near list (forces/near_list.hpp) changes no bit: runs with it off, at the default reach, at
+// a reach so small that it is taken nearly every step, and at one past the skin give the same
+// trajectory, list builds at either stage and samples included.
+TEST(NearList, ChangesNoBitOfARun) {
+  for (const double alpha : {0.0, 1.0, 4.0}) {
+    const Configuration c = test::relaxed_configuration(alpha, 0.88, 64, 78);
+    std::vector<DynamicState> ends;
+    std::vector<std::vector<double>> stresses, energies;
+    std::vector<long long> near_evaluations, takes;
+    for (const double reach : {0.0, 0.02, 0.002, 0.5}) {
+      IntegratorParams p;
+      p.gdot = 1e-2;
+      p.near_reach = reach;
+      HeunIntegrator h(p, c);
+      Sampler smp(h.mobility(), p.gdot, alpha, ContactMeasurementOptions{});
+      for (int s = 0; s < 1000; ++s) h.step(s % 10 == 0 ? &smp : nullptr);
+      ends.push_back(h.state());
+      stresses.push_back(smp.series().column("pxy_el"));
+      energies.push_back(smp.series().column("energy"));
+      near_evaluations.push_back(h.near_evaluations());
+      takes.push_back(h.near_list().takes);
+    }
+    for (std::size_t k = 1; k < ends.size(); ++k) {
+      EXPECT_TRUE(same_bits(ends[0], ends[k])) << "alpha " << alpha << ", run " << k;
+      EXPECT_TRUE(same_bits(stresses[0], stresses[k])) << "alpha " << alpha << ", run " << k;
+      EXPECT_TRUE(same_bits(energies[0], energies[k])) << "alpha " << alpha << ", run " << k;
+    }
+    std::cout << "alpha " << alpha << ": evaluations over the near list (of 2000) at reach 0.02 "
+              << near_evaluations[1] << ", 0.002 " << near_evaluations[2] << ", 0.5 "
+              << near_evaluations[3] << "; taken at 0.002 " << takes[2] << " times\n";
+    EXPECT_EQ(near_evaluations[0], 0);
+    EXPECT_GT(near_evaluations[1], 1000) << alpha;
+    EXPECT_GT(takes[2], 900) << alpha;  // nearly every step
+    EXPECT_GT(near_evaluations[3], 1900) << alpha;
+    EXPECT_GT(ends[0].list_ref.builds, 5);
+  }
+}
+
+// Pairs driven into contact from just beyond the near list's reach: disks of radius 0.5 in a row
+// along x, B A ... C D, with A pushed right by B and C left by D (overlaps of 0.4 d), nothing
+// sheared. The A-C gap closes at up to 0.02 per step. Each run is compared bit for bit, step by
+// step, with one over the whole neighbour list, and every stage whose forces run over the near
+// list is audited by brute force:
+// - gap 0.21 at reach 0.2: A and C each move up to 0.2 in all, so a near list kept while only
+//   one of them could have moved the reach (or kept without counting the motion at all) misses
+//   their contact;
+// - gap 0.015 at reach 0.014: the predictor of the first step already brings A and C into
+//   contact, which only the stage-2 check, with the predictor's own motion, sees.
+TEST(NearList, PairsDrivenTogetherFromJustBeyondItsReachAreNotMissed) {
+  struct Case {
+    double gap, reach;
+    int steps;
+  };
+  for (const Case k : {Case{0.21, 0.2, 40}, Case{0.015, 0.014, 3}}) {
+    Configuration c;
+    c.resize(4);
+    c.box.L = 20;
+    c.R = {0.5, 0.5, 0.5, 0.5}, c.A = {0.0, 0.0, 0.0, 0.0};
+    const double xa = 5.6, xc = xa + 1.0 + k.gap;
+    c.x = {5.0, xa, xc, xc + 0.6}, c.y = {0.0, 0.0, 0.0, 0.0}, c.theta = {0, 0, 0, 0};
+    for (std::size_t i = 0; i < 4; ++i) c.set_angle(i, 0.0);
+    IntegratorParams p;
+    p.gdot = 0;
+    p.near_reach = k.reach;
+    HeunIntegrator h(p, c);
+    p.near_reach = 0;
+    HeunIntegrator whole(p, c);
+    ContactAudit a;
+    h.set_stage_hook([&](const Configuration& cc, const NeighborList& nl, const NearList* near,
+                         int) { audit(cc, nl, near, a); });
+    bool touched = false;
+    for (int s = 0; s < k.steps; ++s) {
+      h.step();
+      whole.step();
+      ASSERT_TRUE(same_bits(h.state(), whole.state())) << "gap " << k.gap << ", step " << s;
+      const Configuration& f = h.configuration();
+      touched |= f.x[2] - f.x[1] < 1.0;
+    }
+    std::cout << "gap " << k.gap << ", reach " << k.reach << ": near list at " << a.near_stages
+              << " of " << a.stages << " stages, taken " << h.near_list().takes << " times, "
+              << a.near_touching << " touching pairs checked, " << a.near_missed << " missed\n";
+    EXPECT_EQ(a.near_missed, 0);
+    EXPECT_TRUE(touched) << "A and C never met: the case tests nothing";
+    EXPECT_GT(h.near_list().takes, 0);
   }
 }
 
@@ -428,7 +538,7 @@ TEST(HeunStages, SecondStageIsTheUnwrappedPredictorAndTheStepIsHeun) {
   std::vector<double> v1x, v1y, w1, v2x, v2y, w2;
   long long stage2 = 0, unwrapped = 0;
   double worst_pred = 0;
-  h.set_stage_hook([&](const Configuration& c, const NeighborList& nl, int stage) {
+  h.set_stage_hook([&](const Configuration& c, const NeighborList& nl, const NearList*, int stage) {
     if (stage == 1) {
       EXPECT_EQ(&c, &h.configuration());
       start = c;

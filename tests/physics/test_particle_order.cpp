@@ -173,7 +173,7 @@ TEST(FusedStep, LargeRotationsAreExactAndTheirMotionsCount) {
   p.dt = 0.02;
   HeunIntegrator h(p, c);
   long long at_stage1 = 0;
-  h.set_stage_hook([&](const Configuration&, const NeighborList& nl, int stage) {
+  h.set_stage_hook([&](const Configuration&, const NeighborList& nl, const NearList*, int stage) {
     if (stage == 1) at_stage1 = nl.builds();
   });
   long long big = 0, first_stage_builds = 0;

@@ -3,7 +3,9 @@
 //   k1 at (x, gamma); predictor x* = x + dt k1 (not wrapped: wrapping would jump its affine
 //   velocity by gdot L); k2 at (x*, gamma + gdot dt); x_new = x + dt (k1 + k2)/2; then wrap.
 // Spines rotate by the step's angle; their unit vectors are renormalised each step.
-// The neighbour list is checked before each of the two force evaluations.
+// The neighbour list is checked before each of the two force evaluations. The forces are
+// evaluated over the near list (forces/near_list.hpp) while it holds, taken at the first stage
+// when it does not: the same bits as over the whole neighbour list, over fewer pairs.
 //
 // Particle order. The arrays are kept in an internal order, sorted along the cell grid
 // (geometry/particle_order.hpp) at the start and at every neighbour-list build (at either stage;
@@ -27,6 +29,10 @@ struct IntegratorParams {
   double gdot = 1e-4;  // strain rate
   double dt = 0.02;    // time step
   double skin = 0.3;   // neighbour-list skin (length units)
+  // How far beyond touching the near list reaches (length units); <= 0: forces over the whole
+  // neighbour list. Changes no bit of a run, only its speed: smaller is fewer pairs, taken more
+  // often (at gdot = 1e-4 every 7-30 steps at 0.02).
+  double near_reach = 0.02;
   KernelKind kernel = KernelKind::Fast;
   // When particles are sorted along the cell grid: never, at the start and at every list build
   // (runs), or in addition at every step with a list build forced there (tests).
@@ -85,9 +91,14 @@ class HeunIntegrator {
   double strain() const { return strain_; }
   long long steps() const { return step_; }
   long long list_builds() const { return nl_.builds(); }
+  const NearList& near_list() const { return near_; }
+  // Force evaluations over the near list since construction (statistics, tests).
+  long long near_evaluations() const { return near_evaluations_; }
 
-  // Test hook: called before each force evaluation with the stage's configuration (1 or 2).
-  using StageHook = std::function<void(const Configuration&, const NeighborList&, int stage)>;
+  // Test hook: called before each force evaluation with the stage's configuration (1 or 2), the
+  // neighbour list and, where the stage's forces run over it, the near list (else nullptr).
+  using StageHook = std::function<void(const Configuration&, const NeighborList&,
+                                       const NearList* near, int stage)>;
   void set_stage_hook(StageHook h) { hook_ = std::move(h); }
   // Benchmark hook: adds the time of each part of every step to *t (nullptr: off).
   void set_step_times(StepTimes* t) { times_ = t; }
@@ -117,6 +128,9 @@ class HeunIntegrator {
   // previous step's corrector loop (not valid after construction).
   bool have_motion_ = false;
   TopTwo next_motion_;
+  NearList near_;
+  long long near_evaluations_ = 0;
+  double last_step_motion_ = 0;  // the largest motion of a particle in the last step
   ForceResult f1_, f2_;
   Rates k1_, k2_;
   StageHook hook_;

@@ -8,6 +8,7 @@
 #include <limits>
 #include <vector>
 
+#include "sphero/forces/near_list.hpp"
 #include "sphero/geometry/configuration.hpp"
 #include "sphero/geometry/neighbor_list.hpp"
 
@@ -39,12 +40,19 @@ struct ForceResult {
 // start-up relaxation's caps), a per-particle minimum that costs more than the rest together.
 enum class Extras { No, Yes, Gaps };
 
+// With `take`, the evaluation also takes the near list of the pairs (near_list.hpp: those with
+// spine distance below d + take->reach, or crossed, in list order) into *take (its first and
+// second; the caller marks it taken).
 void compute_forces(const Configuration& c, const NeighborList& nl, KernelKind kernel,
-                    Extras extras, ForceResult& out);
+                    Extras extras, ForceResult& out, NearList* take = nullptr);
 
 // The same over explicit pair arrays (brute-force lists in tests).
 void compute_forces(const Configuration& c, const std::vector<std::int32_t>& first,
                     const std::vector<std::int32_t>& second, KernelKind kernel, Extras extras,
+                    ForceResult& out, NearList* take = nullptr);
+
+// Over the pairs of a near list (the same bits as over the whole list while it holds).
+void compute_forces(const Configuration& c, const NearList& near, KernelKind kernel, Extras extras,
                     ForceResult& out);
 
 }  // namespace sphero

@@ -20,20 +20,22 @@ struct PairLanesIn {
 
 // flag: kLaneOrdinary (forces final, zero when apart), kLaneSpecial (touching near-parallel
 // rods: evaluate_contact decides the midpoint rule), kLaneCrossed. Energy, image, distance,
-// touch and r/d (inf where apart) are written only with the extras.
+// touch and r/d (inf where apart) are written only with the extras; near (1: crossed or spine
+// distance below d + reach, the near list's test) only with kNear.
 inline constexpr double kLaneOrdinary = 0.0, kLaneSpecial = 1.0, kLaneCrossed = 2.0;
 struct PairLanesOut {
   alignas(64) double fx[kPairLanes], fy[kPairLanes], ti[kPairLanes], tj[kPairLanes];
   alignas(64) double flag[kPairLanes];
   alignas(64) double en[kPairLanes], dx[kPairLanes], dy[kPairLanes], r[kPairLanes];
   alignas(64) double touch[kPairLanes], rod[kPairLanes];
+  alignas(64) double near[kPairLanes];
 };
 
 // Separate input and output behind restrict pointers: the compiler then vectorises the loop
 // without a run-time alias check (which it otherwise fails, falling back to scalar code).
-template <bool kExtras>
+template <bool kExtras, bool kNear = false>
 inline void evaluate_lanes(const PairLanesIn* __restrict in, PairLanesOut* __restrict out,
-                           const ImageFrame& frame) {
+                           const ImageFrame& frame, double reach = 0) {
   const PairLanesIn& l = *in;
   PairLanesOut& o = *out;
   const ImageFrame f = frame;
@@ -56,6 +58,7 @@ inline void evaluate_lanes(const PairLanesIn* __restrict in, PairLanesOut* __res
       o.touch[k] = law.touching ? 1.0 : 0.0;
       o.rod[k] = law.touching ? law.r / law.d : std::numeric_limits<double>::infinity();
     }
+    if (kNear) o.near[k] = (law.crossed | (law.r < law.d + reach)) ? 1.0 : 0.0;
   }
 }
 
