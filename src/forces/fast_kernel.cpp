@@ -124,6 +124,37 @@ inline void scatter8(Accum* acc, const std::int32_t* fi, const std::int32_t* se,
 #pragma GCC diagnostic pop
 #endif
 
+// The near lanes of a block (the first m) appended to the near list in pair order. With AVX-512,
+// 16 lanes at a time compressed in a register and stored whole (the room has kPairLanes to spare;
+// Zen 4 runs a compress straight to memory in microcode, far slower); elsewhere without
+// branches: every lane is written, the count moves past the near ones.
+inline void append_near(const PairLanesOut& lo, const std::int32_t* fi, const std::int32_t* se,
+                        int m, NearOut& near) {
+  std::size_t q = near.count;
+#if defined(__AVX512F__)
+  const __m512d zero = _mm512_setzero_pd();
+  for (int g = 0; g < m; g += 16) {
+    const unsigned lanes = unsigned(std::min(16, m - g));
+    const __mmask16 valid = __mmask16((1u << lanes) - 1u);
+    const unsigned lo8 = _mm512_cmpneq_pd_mask(_mm512_load_pd(lo.near + g), zero);
+    const unsigned hi8 = _mm512_cmpneq_pd_mask(_mm512_load_pd(lo.near + g + 8), zero);
+    const __mmask16 keep = __mmask16((lo8 | (hi8 << 8)) & valid);
+    // Masked loads: no lane past the list is read.
+    const __m512i i = _mm512_maskz_compress_epi32(keep, _mm512_maskz_loadu_epi32(valid, fi + g));
+    const __m512i j = _mm512_maskz_compress_epi32(keep, _mm512_maskz_loadu_epi32(valid, se + g));
+    _mm512_storeu_si512(near.first + q, i);
+    _mm512_storeu_si512(near.second + q, j);
+    q += unsigned(__builtin_popcount(keep));
+  }
+#else
+  for (int k = 0; k < m; ++k) {
+    near.first[q] = fi[k], near.second[q] = se[k];
+    q += lo.near[k] != 0.0;
+  }
+#endif
+  near.count = q;
+}
+
 }  // namespace
 
 void fast_forces(const Configuration& c, const std::int32_t* first, const std::int32_t* second,
@@ -144,14 +175,7 @@ void fast_forces(const Configuration& c, const std::int32_t* first, const std::i
         evaluate_lanes<true, true>(&l, &lo, frame, near->reach);
       else
         evaluate_lanes<false, true>(&l, &lo, frame, near->reach);
-      // In pair order without branches: every lane is written, the count moves past the near
-      // ones (the room holds every pair).
-      std::size_t q = near->count;
-      for (int k = 0; k < m; ++k) {
-        near->first[q] = first[b + k], near->second[q] = second[b + k];
-        q += lo.near[k] != 0.0;
-      }
-      near->count = q;
+      append_near(lo, first + b, second + b, m, *near);
     } else if (extras) {
       evaluate_lanes<true>(&l, &lo, frame);
     } else {

@@ -1,6 +1,7 @@
 #include "sphero/forces/force_field.hpp"
 
 #include "kernels.hpp"
+#include "sphero/forces/pair_lanes.hpp"
 
 namespace sphero {
 
@@ -24,11 +25,12 @@ void forces_over(const Configuration& c, const std::int32_t* first, const std::i
     out.min_gap.assign(c.size(), std::numeric_limits<double>::infinity());
   else
     out.min_gap.clear();
-  // The near list is written in place (at most every pair is near): sized to the pairs first,
-  // cut to what was taken after.
+  // The near list is written in place (at most every pair is near, and a kernel may store a
+  // block's worth past the last): sized to the pairs and a block first, cut to what was taken
+  // after.
   detail::NearOut near;
   if (take) {
-    take->first.resize(npairs), take->second.resize(npairs);
+    take->first.resize(npairs + kPairLanes), take->second.resize(npairs + kPairLanes);
     near = {take->reach, take->first.data(), take->second.data(), 0};
   }
   if (kernel == KernelKind::Reference)
