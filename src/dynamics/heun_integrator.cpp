@@ -330,6 +330,13 @@ void HeunIntegrator::predicted_displacements() {
   }
 }
 
+// The reach of the next near list: IntegratorParams::near_reach.
+double HeunIntegrator::near_reach() const {
+  const double least = p_.near_reach, most = std::max(least, 0.5 * p_.skin);
+  const double r = p_.near_steps * last_step_motion_;
+  return r > least ? (r < most ? r : most) : least;  // least where r is NaN
+}
+
 void HeunIntegrator::step(StepObserver* obs) {
   const std::size_t n = cfg_.size();
   const double dt = p_.dt, gdot = p_.gdot;
@@ -367,6 +374,7 @@ void HeunIntegrator::step(StepObserver* obs) {
     compute_forces(cfg_, near_, p_.kernel, ex1, f1_);
     ++near_evaluations_;
   } else {
+    if (near_on) near_.reach = near_reach();
     compute_forces(cfg_, nl_, p_.kernel, ex1, f1_, near_on ? &near_ : nullptr);
     if (near_on) near_.taken(strain_);
   }

@@ -120,6 +120,7 @@ struct DenseCase {
   std::size_t N;
   double gdot;
   double near_reach = IntegratorParams{}.near_reach;
+  double near_steps = IntegratorParams{}.near_steps;
 };
 
 class ListNeverMisses : public ::testing::TestWithParam<DenseCase> {};
@@ -131,6 +132,7 @@ TEST_P(ListNeverMisses, AtEveryStageThroughSeveralStrainWraps) {
   IntegratorParams p;
   p.gdot = k.gdot;
   p.near_reach = k.near_reach;
+  p.near_steps = k.near_steps;
   HeunIntegrator h(p, c);
   ContactAudit a;
   h.set_stage_hook([&](const Configuration& cc, const NeighborList& nl, const NearList* near, int) {
@@ -148,10 +150,10 @@ TEST_P(ListNeverMisses, AtEveryStageThroughSeveralStrainWraps) {
   std::cout << "alpha " << k.alpha << " phi " << k.phi << " N " << N << " gdot " << k.gdot << ": "
             << a.stages << " stages, " << a.touching << " touching pairs checked, " << a.missed
             << " missed, " << h.list_builds() << " list builds, " << wraps << " wraps, "
-            << a.outside << " predictor positions outside the cell; near list (reach "
-            << k.near_reach << ") at " << a.near_stages << " stages, taken " << h.near_list().takes
-            << " times, " << a.near_touching << " touching pairs checked, " << a.near_missed
-            << " missed\n";
+            << a.outside << " predictor positions outside the cell; near list (reach at least "
+            << k.near_reach << ", last " << h.near_list().reach << ") at " << a.near_stages
+            << " stages, taken " << h.near_list().takes << " times, " << a.near_touching
+            << " touching pairs checked, " << a.near_missed << " missed\n";
   EXPECT_EQ(a.stages, 2 * steps);
   EXPECT_EQ(a.missed, 0);
   EXPECT_EQ(a.near_missed, 0);
@@ -165,12 +167,16 @@ TEST_P(ListNeverMisses, AtEveryStageThroughSeveralStrainWraps) {
 }
 
 // Smallest N (the list falls back to all pairs within range: the rebuild criterion is tested), and
-// N large enough for a 3 x 3 cell grid (the sheared cell search is tested too).
+// N large enough for a 3 x 3 cell grid (the sheared cell search is tested too); the near list as
+// in runs (its reach grows with the motion, here to 0.1-0.15) and at a fixed reach of 0.02, so
+// that its bound runs out every few steps.
 INSTANTIATE_TEST_SUITE_P(Dense, ListNeverMisses,
                          ::testing::Values(DenseCase{0.01, 0.85, 0, 0.1},
                                            DenseCase{4.0, 0.90, 0, 0.05},
                                            DenseCase{0.01, 0.85, 24, 0.1},
-                                           DenseCase{4.0, 0.90, 64, 0.05}));
+                                           DenseCase{4.0, 0.90, 64, 0.05},
+                                           DenseCase{0.01, 0.85, 24, 0.1, 0.02, 0.0},
+                                           DenseCase{4.0, 0.90, 64, 0.05, 0.02, 0.0}));
 
 // In dense flow the non-affine motion alone triggers rebuilds often enough to hide a criterion
 // that forgets the shear of the pairs (dgamma r_c). Here nothing but the host flow moves: two
@@ -311,10 +317,16 @@ TEST(NearList, ChangesNoBitOfARun) {
     std::vector<DynamicState> ends;
     std::vector<std::vector<double>> stresses, energies;
     std::vector<long long> near_evaluations, takes;
-    for (const double reach : {0.0, 0.02, 0.002, 0.5}) {
+    // Off, as in runs, fixed at 0.002 (taken nearly every step), fixed past the skin.
+    for (const auto& [reach, steps] :
+         {std::pair<double, double>{0.0, 0.0},
+          {IntegratorParams{}.near_reach, IntegratorParams{}.near_steps},
+          {0.002, 0.0},
+          {0.5, 0.0}}) {
       IntegratorParams p;
       p.gdot = 1e-2;
       p.near_reach = reach;
+      p.near_steps = steps;
       HeunIntegrator h(p, c);
       Sampler smp(h.mobility(), p.gdot, alpha, ContactMeasurementOptions{});
       for (int s = 0; s < 1000; ++s) h.step(s % 10 == 0 ? &smp : nullptr);
@@ -329,7 +341,7 @@ TEST(NearList, ChangesNoBitOfARun) {
       EXPECT_TRUE(same_bits(stresses[0], stresses[k])) << "alpha " << alpha << ", run " << k;
       EXPECT_TRUE(same_bits(energies[0], energies[k])) << "alpha " << alpha << ", run " << k;
     }
-    std::cout << "alpha " << alpha << ": evaluations over the near list (of 2000) at reach 0.02 "
+    std::cout << "alpha " << alpha << ": evaluations over the near list (of 2000) as in runs "
               << near_evaluations[1] << ", 0.002 " << near_evaluations[2] << ", 0.5 "
               << near_evaluations[3] << "; taken at 0.002 " << takes[2] << " times\n";
     EXPECT_EQ(near_evaluations[0], 0);
@@ -366,6 +378,7 @@ TEST(NearList, PairsDrivenTogetherFromJustBeyondItsReachAreNotMissed) {
     IntegratorParams p;
     p.gdot = 0;
     p.near_reach = k.reach;
+    p.near_steps = 0;  // this reach exactly
     HeunIntegrator h(p, c);
     p.near_reach = 0;
     HeunIntegrator whole(p, c);

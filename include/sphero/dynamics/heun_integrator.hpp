@@ -29,10 +29,13 @@ struct IntegratorParams {
   double gdot = 1e-4;  // strain rate
   double dt = 0.02;    // time step
   double skin = 0.3;   // neighbour-list skin (length units)
-  // How far beyond touching the near list reaches (length units); <= 0: forces over the whole
-  // neighbour list. Changes no bit of a run, only its speed: smaller is fewer pairs, taken more
-  // often (at gdot = 1e-4 every 7-30 steps at 0.02).
-  double near_reach = 0.02;
+  // How far beyond touching the near list reaches at least (length units); <= 0: forces over
+  // the whole neighbour list. Each take reaches near_steps times the largest motion of a particle
+  // in the last step if that is more (so that a list lasts about near_steps / 2 steps), up to
+  // half the skin (0: always near_reach). Changes no bit of a run, only its speed: a smaller
+  // reach is fewer pairs, taken more often.
+  double near_reach = 0.005;
+  double near_steps = 20;
   KernelKind kernel = KernelKind::Fast;
   // When particles are sorted along the cell grid: never, at the start and at every list build
   // (runs), or in addition at every step with a list build forced there (tests).
@@ -107,6 +110,7 @@ class HeunIntegrator {
   void init_workspace();
   void reorder(const Configuration& by);
   void predicted_displacements();
+  double near_reach() const;
   void check_finite_for_build(const Configuration& c, const std::vector<double>& dnx,
                               const std::vector<double>& dny, int stage) const;
   void check_forces(const ForceResult& f, int stage) const;
