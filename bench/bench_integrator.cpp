@@ -47,6 +47,7 @@ constexpr char kUsage[] =
     "\n"
     "Integrator (default): Heun steps per second and ns per particle-step for each N and case,\n"
     "the pairs per particle of the neighbour list and of the near list the forces run over,\n"
+    "the fastest 100-step chunk of the same steps (best, ns per particle-step),\n"
     "fast and reference kernels on the same state, the parts of a step in ns per particle-step\n"
     "(force evaluations 1 and 2, the O(N) rest: rates, predictor, corrector, rotation, wrap and\n"
     "the list bound; list builds with reorders), and the extra cost of the measurement suite\n"
@@ -148,7 +149,15 @@ void run_case(const Case& c, std::size_t N, long long steps, long long warmup) {
   // particle-step at N = 1024, less above).
   StepTimes times;
   fast.set_step_times(&times);
-  const double tf = time_steps(fast, steps);
+  // In chunks of 100 steps: the fastest chunk is the step at the machine's best speed (a shared
+  // machine changes speed within seconds; the whole time moved by 10-20% between runs).
+  double tf = 0, best_chunk = INFINITY;
+  for (long long done = 0; done < steps; done += 100) {
+    const long long k = std::min(100LL, steps - done);
+    const double t = time_steps(fast, k);
+    tf += t;
+    best_chunk = std::min(best_chunk, t / double(k));
+  }
   const long long rebuilds = fast.list_builds() - b0, reorders = fast.reorders() - r0;
   StepTimes ref_times;
   ref.set_step_times(&ref_times);
@@ -183,13 +192,15 @@ void run_case(const Case& c, std::size_t N, long long steps, long long warmup) {
   const Parts pf = parts_of(times, N), pr = parts_of(ref_times, N);
   const double kernel_speedup = (pr.f1 + pr.f2) / (pf.f1 + pf.f2);
   std::printf(
-      "%6.3g %6.3f %6zu %7.2f %6.2f %9.0f %8.1f %7.1f %7.1f %7.1f %7.2f %8.1f %7.2f %7.2f %6lld "
+      "%6.3g %6.3f %6zu %7.2f %6.2f %9.0f %8.1f %6.1f %7.1f %7.1f %7.1f %7.2f %8.1f %7.2f %7.2f "
+      "%6lld "
       "%5lld "
       "%+10.1f%% %9.0f %+8.1f%%\n",
       c.alpha, c.phi, N, double(fast.neighbor_list().size()) / double(N),
-      double(fast.near_list().size()) / double(N), double(steps) / tf, ns_fast, pf.f1, pf.f2, pf.on,
-      pf.lists, ns_ref, ns_ref / ns_fast, kernel_speedup, rebuilds, reorders,
-      100.0 * sample_cost / chunk, sample_cost * 1e6, 100.0 * best);
+      double(fast.near_list().size()) / double(N), double(steps) / tf, ns_fast,
+      best_chunk / double(N) * 1e9, pf.f1, pf.f2, pf.on, pf.lists, ns_ref, ns_ref / ns_fast,
+      kernel_speedup, rebuilds, reorders, 100.0 * sample_cost / chunk, sample_cost * 1e6,
+      100.0 * best);
   std::fflush(stdout);
 }
 
@@ -249,10 +260,10 @@ int main(int argc, char** argv) {
       "# reference kernel's whole step, the speed-up of the step and of the force evaluations;\n"
       "# pairs/N: the neighbour list, near/N: the near list the forces run over\n",
       steps, warmup);
-  std::printf("%6s %6s %6s %7s %6s %9s %8s %7s %7s %7s %7s %8s %7s %7s %6s %5s %11s %9s %9s\n",
-              "alpha", "phi", "N", "pairs/N", "near/N", "steps/s", "ns/(N s)", "force1", "force2",
-              "O(N)", "lists", "ref step", "step x", "force x", "builds", "sorts", "measure/100",
-              "us/sample", "best/100");
+  std::printf("%6s %6s %6s %7s %6s %9s %8s %6s %7s %7s %7s %7s %8s %7s %7s %6s %5s %11s %9s %9s\n",
+              "alpha", "phi", "N", "pairs/N", "near/N", "steps/s", "ns/(N s)", "best", "force1",
+              "force2", "O(N)", "lists", "ref step", "step x", "force x", "builds", "sorts",
+              "measure/100", "us/sample", "best/100");
   for (const std::size_t N : sizes) {
     const double scale = N > 1024 ? 1024.0 / double(N) : 1.0;
     const long long s = std::max(200LL, std::llround(double(steps) * scale));
