@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "sphero/core/error.hpp"
+#include "sphero/core/lane_math.hpp"
 #include "sphero/geometry/particle_order.hpp"
 
 namespace sphero {
@@ -146,15 +147,7 @@ constexpr int kBad = 1, kBigAngle = 2, kOut = 4;
 // bit pattern: for values >= 0 (NaN above all) its maximum is the floating-point one, and an
 // integer maximum vectorises where a floating-point one does not without -ffinite-math-only.
 inline std::uint64_t motion_bits(double sx, double sy, double A, double angle) {
-  const double m = std::abs(std::abs(sx) + std::abs(sy) + A * std::abs(angle));
-  std::uint64_t b;
-  std::memcpy(&b, &m, sizeof b);
-  return b;
-}
-inline double from_bits(std::uint64_t b) {
-  double m;
-  std::memcpy(&m, &b, sizeof m);
-  return m;
+  return lane::bits_of(std::abs(std::abs(sx) + std::abs(sy) + A * std::abs(angle)));
 }
 // Added to each stage's largest motion for what the motions above leave out: the rounding of
 // positions (about 1e-16 L per operation), of the rotation (about 1e-16 A) and of the
@@ -393,7 +386,7 @@ void HeunIntegrator::step(StepObserver* obs) {
                      f1_.tau.data(), mob_.inv_area.data(), mob_.inv_inertia_area.data(),
                      mob_.anisotropy.data(), ref.ux.data(), ref.uy.data(), pred_.x.data(),
                      pred_.y.data(), pred_.ux.data(), pred_.uy.data(), motion_.data(), most);
-  const double pred_motion = from_bits(most) + kStepRounding;
+  const double pred_motion = lane::double_of(most) + kStepRounding;
   // The stage-1 rates as arrays only where they are read: the observer, the error, the fix.
   if (obs || flags) compute_rates(cfg_, f1_, mob_, gdot, k1_);
   if (flags & kBad) nonfinite_error(cfg_, dnx_, dny_, k1_, 1);
@@ -445,7 +438,7 @@ void HeunIntegrator::step(StepObserver* obs) {
                  mob_.anisotropy.data(), ref2.ux.data(), ref2.uy.data(), cfg_.ux.data(),
                  cfg_.uy.data(), cfg_.x.data(), cfg_.y.data(), cfg_.theta.data(), angle_.data(),
                  dnx_.data(), dny_.data(), new_ux_.data(), new_uy_.data(), motion_.data(), most);
-  last_step_motion_ = from_bits(most) + kStepRounding;
+  last_step_motion_ = lane::double_of(most) + kStepRounding;
   near_.motion += last_step_motion_;
   if (flags & kBad) {
     compute_rates(pred_, f2_, mob_, gdot, k2_);

@@ -3,6 +3,8 @@
 // vectorises: selects and exact tricks instead of library calls and branches, and a fused
 // multiply-add with the same rounding in the scalar and the vector code of one build.
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 // Inlined into the lane loops whatever the inliner's size limits: a call there stops the loop
 // from vectorising.
@@ -37,6 +39,17 @@ inline double round_even(double v) {
 inline double clamp(double v, double lo, double hi) {
   const double a = v < lo ? lo : v;
   return hi < a ? hi : a;
+}
+// A double's bit pattern and back (memcpy: the vectoriser takes it as a reinterpretation).
+inline std::uint64_t bits_of(double v) {
+  std::uint64_t b;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+inline double double_of(std::uint64_t b) {
+  double v;
+  std::memcpy(&v, &b, sizeof v);
+  return v;
 }
 }  // namespace lane
 

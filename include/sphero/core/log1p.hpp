@@ -12,6 +12,8 @@
 #include <cstdint>
 #include <cstring>
 
+#include "sphero/core/lane_math.hpp"
+
 namespace sphero {
 
 namespace log1p_detail {
@@ -21,16 +23,8 @@ inline constexpr double kLg[7] = {6.666666666666735130e-01, 3.999999999940941908
                                   2.857142874366239149e-01, 2.222219843214978396e-01,
                                   1.818357216161805012e-01, 1.531383769920937332e-01,
                                   1.479819860511658591e-01};
-inline std::uint64_t bits_of(double v) {
-  std::uint64_t b;
-  std::memcpy(&b, &v, sizeof b);
-  return b;
-}
-inline double double_of(std::uint64_t b) {
-  double v;
-  std::memcpy(&v, &b, sizeof v);
-  return v;
-}
+using lane::bits_of;
+using lane::double_of;
 }  // namespace log1p_detail
 
 inline double log1p_poly(double y) {
