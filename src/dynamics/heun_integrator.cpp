@@ -400,7 +400,7 @@ void HeunIntegrator::step(StepObserver* obs) {
   const TopTwo pm = top_two(motion_.data(), n);
   clock.lap(&t_on);
   if (obs) {
-    obs->observe(cfg_, nl_, f1_, k1_, strain_, step_);
+    obs->observe(cfg_, nl_, near_on ? &near_ : nullptr, f1_, k1_, strain_, step_);
     double t_obs = 0;  // not a part of the step
     clock.lap(&t_obs);
   }

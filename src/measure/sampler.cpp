@@ -56,8 +56,8 @@ Sampler::Sampler(const Mobility& m, double gdot, double alpha,
                  const ContactMeasurementOptions& opts)
     : mob_(&m), gdot_(gdot), series_(columns()), contacts_(alpha, opts) {}
 
-void Sampler::observe(const Configuration& c, const NeighborList& nl, const ForceResult& f,
-                      const Rates& r, double strain, long long /*step*/) {
+void Sampler::observe(const Configuration& c, const NeighborList& nl, const NearList* near,
+                      const ForceResult& f, const Rates& r, double strain, long long /*step*/) {
   const StressSample s = sample_stress(c, f, r, *mob_, gdot_);
   const double n = double(c.size());
   double spin = 0, c2 = 0, s2 = 0;
@@ -82,7 +82,10 @@ void Sampler::observe(const Configuration& c, const NeighborList& nl, const Forc
           s2 / n,
           double(f.deep_contacts),
           f.contacts > 0 ? f.min_r_over_d : std::numeric_limits<double>::quiet_NaN()};
-  contacts_.observe(c, nl, (long long)series_.rows());
+  if (near)
+    contacts_.observe(c, near->first, near->second, (long long)series_.rows());
+  else
+    contacts_.observe(c, nl, (long long)series_.rows());
   const auto& extra = contacts_.series_values();
   row_.insert(row_.end(), extra.begin(), extra.end());
   series_.append(row_);

@@ -308,14 +308,15 @@ TEST(HeunKernels, FastAndReferenceGiveTheSameBitsAndEachIsBitReproducible) {
   }
 }
 
-// The near list (forces/near_list.hpp) changes no bit: runs with it off, at the default reach, at
-// a reach so small that it is taken nearly every step, and at one past the skin give the same
-// trajectory, list builds at either stage and samples included.
+// The near list (forces/near_list.hpp) changes no bit: runs with it off, as in runs, at a reach so
+// small that it is taken nearly every step, and at one past the skin give the same trajectory,
+// list builds at either stage included, and the same samples (the sampler takes its contacts from
+// the near list where it is on: every series and histogram).
 TEST(NearList, ChangesNoBitOfARun) {
   for (const double alpha : {0.0, 1.0, 4.0}) {
     const Configuration c = test::relaxed_configuration(alpha, 0.88, 64, 78);
     std::vector<DynamicState> ends;
-    std::vector<std::vector<double>> stresses, energies;
+    std::vector<ArrayMap> samplers;  // the series and every contact histogram
     std::vector<long long> near_evaluations, takes;
     // Off, as in runs, fixed at 0.002 (taken nearly every step), fixed past the skin.
     for (const auto& [reach, steps] :
@@ -331,15 +332,17 @@ TEST(NearList, ChangesNoBitOfARun) {
       Sampler smp(h.mobility(), p.gdot, alpha, ContactMeasurementOptions{});
       for (int s = 0; s < 1000; ++s) h.step(s % 10 == 0 ? &smp : nullptr);
       ends.push_back(h.state());
-      stresses.push_back(smp.series().column("pxy_el"));
-      energies.push_back(smp.series().column("energy"));
+      samplers.emplace_back();
+      smp.save(samplers.back());
       near_evaluations.push_back(h.near_evaluations());
       takes.push_back(h.near_list().takes);
     }
     for (std::size_t k = 1; k < ends.size(); ++k) {
       EXPECT_TRUE(same_bits(ends[0], ends[k])) << "alpha " << alpha << ", run " << k;
-      EXPECT_TRUE(same_bits(stresses[0], stresses[k])) << "alpha " << alpha << ", run " << k;
-      EXPECT_TRUE(same_bits(energies[0], energies[k])) << "alpha " << alpha << ", run " << k;
+      ASSERT_EQ(samplers[0].size(), samplers[k].size());
+      for (const auto& [key, values] : samplers[0])
+        EXPECT_TRUE(same_bits(values, samplers[k].at(key)))
+            << "alpha " << alpha << ", run " << k << ": " << key;
     }
     std::cout << "alpha " << alpha << ": evaluations over the near list (of 2000) as in runs "
               << near_evaluations[1] << ", 0.002 " << near_evaluations[2] << ", 0.5 "

@@ -295,7 +295,7 @@ TEST(Reorder, NoMeasuredQuantityDependsOnLabels) {
       Rates r;
       compute_rates(cc, f, mob, p.gdot, r);
       Sampler smp(mob, p.gdot, alpha, ContactMeasurementOptions{});
-      for (int k = 0; k < 3; ++k) smp.observe(cc, nl, f, r, h.strain(), h.steps());
+      for (int k = 0; k < 3; ++k) smp.observe(cc, nl, nullptr, f, r, h.strain(), h.steps());
       smp.save(saved[v]);
       smp.results(results[v]);
       for (const std::string& name : smp.series().names())

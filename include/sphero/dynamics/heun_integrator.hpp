@@ -61,12 +61,14 @@ struct StepTimes {
 };
 
 // Sees the configuration a step starts from, with the forces and rates that step uses, in the
-// integrator's internal order (a measurement must not depend on labels; tested).
+// integrator's internal order (a measurement must not depend on labels; tested), the neighbour
+// list and, where it is on, the near list (it then holds every touching pair of c, in the list's
+// order; nullptr where it is off).
 class StepObserver {
  public:
   virtual ~StepObserver() = default;
-  virtual void observe(const Configuration& c, const NeighborList& nl, const ForceResult& f,
-                       const Rates& r, double strain, long long step) = 0;
+  virtual void observe(const Configuration& c, const NeighborList& nl, const NearList* near,
+                       const ForceResult& f, const Rates& r, double strain, long long step) = 0;
 };
 
 class HeunIntegrator {

@@ -42,8 +42,10 @@ class Sampler : public StepObserver {
   static std::vector<std::string> columns();
 
   Sampler(const Mobility& m, double gdot, double alpha, const ContactMeasurementOptions& opts);
-  void observe(const Configuration& c, const NeighborList& nl, const ForceResult& f, const Rates& r,
-               double strain, long long step) override;
+  // The contacts come from the near list where given (fewer pairs, the same contacts in the same
+  // order), else from the neighbour list.
+  void observe(const Configuration& c, const NeighborList& nl, const NearList* near,
+               const ForceResult& f, const Rates& r, double strain, long long step) override;
 
   const SampleSeries& series() const { return series_; }
   const ContactMeasurement& contacts() const { return contacts_; }
