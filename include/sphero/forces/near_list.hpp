@@ -8,8 +8,9 @@
 //   2 M (1 + |dgamma|) + |dgamma| r_c < reach,
 // M the sum, over the steps since the list was taken, of the largest motion (non-affine
 // displacement plus the sweep of the spine tips) of any particle in a step, dgamma the strain since
-// then. The neighbour list holds about 2.5 pairs per particle at skin 0.3, this one about 2.1 at
-// reach 0.02: both force evaluations of a step run over fewer lanes.
+// then. The neighbour list holds about 2.5 pairs per particle at skin 0.3, this one 2.0-2.3 at
+// the reaches the integrator takes (IntegratorParams::near_reach): both force evaluations of a
+// step and a sample's contact analysis run over fewer lanes.
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -17,7 +18,7 @@
 namespace sphero {
 
 struct NearList {
-  double reach = 0.02;  // beyond touching (length units); <= 0: never taken
+  double reach = 0.02;  // beyond touching (length units), of the next take
   bool valid = false;   // taken since the neighbour list was last built
   double motion = 0;    // M
   double strain = 0;    // total strain when taken
