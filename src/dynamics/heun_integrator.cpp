@@ -144,10 +144,11 @@ constexpr int kBad = 1, kBigAngle = 2, kOut = 4;
 
 // The near list's motion of a particle in a stage or step: |non-affine displacement| (bounded by
 // |dx| + |dy|) plus A |angle| (the tips' sweep: a chord is no longer than its arc), as an unsigned
-// bit pattern: for values >= 0 (NaN above all) its maximum is the floating-point one, and an
-// integer maximum vectorises where a floating-point one does not without -ffinite-math-only.
+// bit pattern: for values >= +0 (a sum of them is never -0; NaN, of either sign, above all) its
+// maximum is the floating-point one, and an integer maximum vectorises where a floating-point one
+// does not without -ffinite-math-only.
 inline std::uint64_t motion_bits(double sx, double sy, double A, double angle) {
-  return lane::bits_of(std::abs(std::abs(sx) + std::abs(sy) + A * std::abs(angle)));
+  return lane::bits_of(std::abs(sx) + std::abs(sy) + A * std::abs(angle));
 }
 // Added to each stage's largest motion for what the motions above leave out: the rounding of
 // positions (about 1e-16 L per operation), of the rotation (about 1e-16 A) and of the
