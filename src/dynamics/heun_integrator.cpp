@@ -368,6 +368,7 @@ void HeunIntegrator::step(StepObserver* obs) {
     compute_forces(cfg_, near_, p_.kernel, ex1, f1_);
     ++near_evaluations_;
   } else {
+    near_.valid = false;  // rewritten by the take: not valid until it completes
     if (near_on) near_.reach = near_reach();
     compute_forces(cfg_, nl_, p_.kernel, ex1, f1_, near_on ? &near_ : nullptr);
     if (near_on) near_.taken(strain_);

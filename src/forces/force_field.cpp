@@ -1,6 +1,7 @@
 #include "sphero/forces/force_field.hpp"
 
 #include "kernels.hpp"
+#include "sphero/core/error.hpp"
 #include "sphero/forces/pair_lanes.hpp"
 
 namespace sphero {
@@ -29,6 +30,11 @@ void forces_over(const Configuration& c, const std::int32_t* first, const std::i
   // block's worth past the last): sized to the pairs and a block first, cut to what was taken
   // after.
   detail::NearOut near;
+  // (Empty lists may share a null data pointer: no pair is read then.)
+  if (take && npairs > 0 && (take->first.data() == first || take->second.data() == second))
+    throw Error(
+        "compute_forces: the near list to take is the pair list being evaluated (it is "
+        "rewritten while read)");
   if (take) {
     take->first.resize(npairs + kPairLanes), take->second.resize(npairs + kPairLanes);
     near = {take->reach, take->first.data(), take->second.data(), 0};

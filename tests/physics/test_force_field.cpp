@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "random_configs.hpp"
+#include "sphero/core/error.hpp"
 #include "sphero/forces/contact.hpp"
 #include "sphero/forces/force_field.hpp"
 #include "sphero/geometry/spine_geometry.hpp"
@@ -195,6 +196,10 @@ TEST(NearList, HoldsThePairsWithinReachAndItsForcesHaveTheBitsOfTheWholeList) {
         ForceResult over;
         compute_forces(c, near, kind, Extras::Yes, over);
         expect_same_bits(whole, over, what);
+        // Taking a near list from its own pairs would rewrite them while they are read: refused.
+        NearList again = near;
+        EXPECT_THROW(compute_forces(c, again.first, again.second, kind, Extras::No, over, &again),
+                     Error);
         if (reach == 0.0) {
           EXPECT_EQ(static_cast<long long>(near.size()), whole.contacts);
         } else if (reach < nl.skin()) {
