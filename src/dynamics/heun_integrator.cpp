@@ -364,30 +364,46 @@ void HeunIntegrator::step(StepObserver* obs) {
   const double rc = nl_.interaction_range(), strain_pred = strain_ + gdot * dt;
   const bool near1 = near_on && near_.holds(2 * last_step_motion_, strain_pred, rc);
   if (hook_) hook_(cfg_, nl_, near1 ? &near_ : nullptr, 1);
-  if (near1) {
-    compute_forces(cfg_, near_, p_.kernel, ex1, f1_);
-    ++near_evaluations_;
-  } else {
-    near_.valid = false;  // rewritten by the take: not valid until it completes
-    if (near_on) near_.reach = near_reach();
-    compute_forces(cfg_, nl_, p_.kernel, ex1, f1_, near_on ? &near_ : nullptr);
-    if (near_on) near_.taken(strain_);
-  }
-  check_forces(f1_, 1);
-  clock.lap(&t_f1);
 
-  // Predictor. It inherits any non-finite value of the state or of the stage-1 rates: checked
-  // here, before anything is moved. (The list bound does not see every NaN, and the force kernel
-  // spreads one to every neighbour, so it is named here by its source in the state.)
+  // Predictor, by slabs of particles as the first evaluation finishes them (ForcesDone) or
+  // after it. It inherits any non-finite value of the state or of the stage-1 rates: checked
+  // after the pass, before the state is moved. (The list bound does not see every NaN, and the
+  // force kernel spreads one to every neighbour, so it is named here by its source in the state.)
   pred_.box = cfg_.box;
   pred_.box.advance_strain(gdot * dt);
   const NeighborList::Reference& ref = nl_.reference();
   std::uint64_t most = 0;
-  int flags = stage1(n, dt, gdot, cfg_.x.data(), cfg_.y.data(), cfg_.ux.data(), cfg_.uy.data(),
-                     cfg_.A.data(), dnx_.data(), dny_.data(), f1_.fx.data(), f1_.fy.data(),
-                     f1_.tau.data(), mob_.inv_area.data(), mob_.inv_inertia_area.data(),
-                     mob_.anisotropy.data(), ref.ux.data(), ref.uy.data(), pred_.x.data(),
-                     pred_.y.data(), pred_.ux.data(), pred_.uy.data(), motion_.data(), most);
+  int flags = 0;
+  double t_pass = 0;  // of the passes run inside an evaluation
+  auto pass1 = [&](std::size_t lo, std::size_t hi) {
+    Clock c(times_ != nullptr);
+    std::uint64_t m = 0;
+    flags |= stage1(hi - lo, dt, gdot, cfg_.x.data() + lo, cfg_.y.data() + lo, cfg_.ux.data() + lo,
+                    cfg_.uy.data() + lo, cfg_.A.data() + lo, dnx_.data() + lo, dny_.data() + lo,
+                    f1_.fx.data() + lo, f1_.fy.data() + lo, f1_.tau.data() + lo,
+                    mob_.inv_area.data() + lo, mob_.inv_inertia_area.data() + lo,
+                    mob_.anisotropy.data() + lo, ref.ux.data() + lo, ref.uy.data() + lo,
+                    pred_.x.data() + lo, pred_.y.data() + lo, pred_.ux.data() + lo,
+                    pred_.uy.data() + lo, motion_.data() + lo, m);
+    most = m > most ? m : most;
+    c.lap(&t_pass);
+  };
+  const ForcesDone done1(pass1);
+  const ForcesDone* in1 = p_.stages_in_slabs ? &done1 : nullptr;
+  if (near1) {
+    compute_forces(cfg_, near_, p_.kernel, ex1, f1_, in1);
+    ++near_evaluations_;
+  } else {
+    near_.valid = false;  // rewritten by the take: not valid until it completes
+    if (near_on) near_.reach = near_reach();
+    compute_forces(cfg_, nl_, p_.kernel, ex1, f1_, near_on ? &near_ : nullptr, in1);
+    if (near_on) near_.taken(strain_);
+  }
+  check_forces(f1_, 1);  // a crossing first: the pass has moved only the predictor
+  clock.lap(&t_f1);
+  if (!in1) pass1(0, n);
+  clock.lap(&t_on);
+  if (in1) t_f1 -= t_pass, t_on += t_pass;  // the passes inside the evaluation
   const double pred_motion = lane::double_of(most) + kStepRounding;
   // The stage-1 rates as arrays only where they are read: the observer, the error, the fix.
   if (obs || flags) compute_rates(cfg_, f1_, mob_, gdot, k1_);
@@ -422,24 +438,39 @@ void HeunIntegrator::step(StepObserver* obs) {
   clock.lap(&t_lists);
   const bool near2 = near_on && near_.holds(pred_motion, strain_pred, rc);
   if (hook_) hook_(pred_, nl_, near2 ? &near_ : nullptr, 2);
+
+  // Corrector, by slabs as the second evaluation finishes them or after it. A finite predictor
+  // can only give non-finite stage-2 rates, or a crossing, through the force law itself; the run
+  // stops after the pass (the state is then part-updated), naming the particles.
+  const NeighborList::Reference& ref2 = nl_.reference();
+  most = 0, flags = 0, t_pass = 0;
+  auto pass2 = [&](std::size_t lo, std::size_t hi) {
+    Clock c(times_ != nullptr);
+    std::uint64_t m = 0;
+    flags |=
+        stage2(hi - lo, 0.5 * dt, gdot, pred_.box.L, pred_.y.data() + lo, pred_.ux.data() + lo,
+               pred_.uy.data() + lo, cfg_.A.data() + lo, f1_.fx.data() + lo, f1_.fy.data() + lo,
+               f1_.tau.data() + lo, f2_.fx.data() + lo, f2_.fy.data() + lo, f2_.tau.data() + lo,
+               mob_.inv_area.data() + lo, mob_.inv_inertia_area.data() + lo,
+               mob_.anisotropy.data() + lo, ref2.ux.data() + lo, ref2.uy.data() + lo,
+               cfg_.ux.data() + lo, cfg_.uy.data() + lo, cfg_.x.data() + lo, cfg_.y.data() + lo,
+               cfg_.theta.data() + lo, angle_.data() + lo, dnx_.data() + lo, dny_.data() + lo,
+               new_ux_.data() + lo, new_uy_.data() + lo, motion_.data() + lo, m);
+    most = m > most ? m : most;
+    c.lap(&t_pass);
+  };
+  const ForcesDone done2(pass2);
+  const ForcesDone* in2 = p_.stages_in_slabs ? &done2 : nullptr;
   if (near2) {
-    compute_forces(pred_, near_, p_.kernel, Extras::No, f2_);
+    compute_forces(pred_, near_, p_.kernel, Extras::No, f2_, in2);
     ++near_evaluations_;
   } else {
-    compute_forces(pred_, nl_, p_.kernel, Extras::No, f2_);
+    compute_forces(pred_, nl_, p_.kernel, Extras::No, f2_, nullptr, in2);
   }
   check_forces(f2_, 2);
   clock.lap(&t_f2);
-
-  // Corrector. A finite predictor can only give non-finite stage-2 rates through the force law
-  // itself; the run stops here (the state is then already part-updated), naming the particle.
-  const NeighborList::Reference& ref2 = nl_.reference();
-  flags = stage2(n, 0.5 * dt, gdot, pred_.box.L, pred_.y.data(), pred_.ux.data(), pred_.uy.data(),
-                 cfg_.A.data(), f1_.fx.data(), f1_.fy.data(), f1_.tau.data(), f2_.fx.data(),
-                 f2_.fy.data(), f2_.tau.data(), mob_.inv_area.data(), mob_.inv_inertia_area.data(),
-                 mob_.anisotropy.data(), ref2.ux.data(), ref2.uy.data(), cfg_.ux.data(),
-                 cfg_.uy.data(), cfg_.x.data(), cfg_.y.data(), cfg_.theta.data(), angle_.data(),
-                 dnx_.data(), dny_.data(), new_ux_.data(), new_uy_.data(), motion_.data(), most);
+  if (!in2) pass2(0, n);
+  if (in2) t_f2 -= t_pass, t_on += t_pass;
   last_step_motion_ = lane::double_of(most) + kStepRounding;
   near_.motion += last_step_motion_;
   if (flags & kBad) {

@@ -5,6 +5,9 @@
 // The gather is pair_gather.hpp's; with AVX-512 the scatter of ordinary blocks is a transpose back
 // to one 256-bit add per particle and pair (same order, same bits as the scalar loop, which
 // remains the portable path).
+// At large N nothing of one pass over the particles is in cache by the next: the records are
+// packed just ahead of the pairs that read them (RecordPacker), and the particles are handed out
+// as they are done (ForcesDone), so that the caller's pass over them follows close behind.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -72,11 +75,13 @@ inline void add_extras(const PairLanesOut& lo, const std::int32_t* fi, const std
 }
 
 // The sums of particles i..i+7 into the result's arrays: the transpose back (Accum is 32-byte
-// aligned: unaligned loads).
-inline void unpack8(const Accum* acc, double* fx, double* fy, double* tau) {
-  const double* a = &acc[0].fx;
+// aligned: unaligned loads); the accumulators cleared for the next evaluation.
+inline void unpack8(Accum* acc, double* fx, double* fy, double* tau) {
+  double* a = &acc[0].fx;
   const __m512d a0 = _mm512_loadu_pd(a), a1 = _mm512_loadu_pd(a + 8), a2 = _mm512_loadu_pd(a + 16),
                 a3 = _mm512_loadu_pd(a + 24);
+  const __m512d zero = _mm512_setzero_pd();
+  for (int k = 0; k < 32; k += 8) _mm512_storeu_pd(a + k, zero);
   const __m512i f = _mm512_setr_epi64(0, 4, 8, 12, 1, 5, 9, 13);  // (fx fx fx fx fy fy fy fy)
   const __m512i t = _mm512_setr_epi64(2, 6, 10, 14, 3, 7, 11, 15);
   const __m512d s0 = _mm512_permutex2var_pd(a0, f, a1), s1 = _mm512_permutex2var_pd(a0, t, a1);
@@ -155,21 +160,128 @@ inline void append_near(const PairLanesOut& lo, const std::int32_t* fi, const st
   near.count = q;
 }
 
+// The sums of particles [lo, hi) into the result's arrays (lo a multiple of 8), the
+// accumulators cleared.
+void write_out(Accum* acc, std::size_t lo, std::size_t hi, ForceResult& out) {
+  std::size_t i = lo;
+#if defined(__AVX512F__)
+  for (; i + 8 <= hi; i += 8) unpack8(&acc[i], &out.fx[i], &out.fy[i], &out.tau[i]);
+#endif
+  for (; i < hi; ++i) {
+    out.fx[i] = acc[i].fx;
+    out.fy[i] = acc[i].fy;
+    out.tau[i] = acc[i].tau;
+    acc[i] = Accum{0.0, 0.0, 0.0, 0.0};
+  }
+}
+
+// The records (pair_gather.hpp), packed all at once where they stay in cache until read, and at
+// large N just ahead of the pairs that read them: a record is then read back while it is in
+// cache, and the configuration's lines it came from are still there for the caller's pass
+// (ForcesDone). Particles below ahead_ are packed, and a particle beyond ahead_ + kFar (a
+// partner across the box's edge in y) is packed with its chunk alone. Any order of pairs works,
+// and a record packed twice is the same record.
+class RecordPacker {
+ public:
+  static constexpr std::size_t kChunk = 64, kFar = 4096, kAllUpTo = 4096;
+
+  RecordPacker(const Configuration& c, std::vector<ParticleRecord>& records)
+      : c_(c), rec_(records), n_(c.size()) {
+    rec_.resize(n_);
+    if (n_ <= kAllUpTo) {
+      pack_range(c_, rec_.data(), 0, n_);
+      ahead_ = n_;
+    } else {
+      far_.assign(n_ / kChunk + 1, 0);
+    }
+  }
+  const ParticleRecord* data() const { return rec_.data(); }
+
+  // Before the m pairs (first[k], second[k]) are gathered.
+  void before(const std::int32_t* first, const std::int32_t* second, int m) {
+    if (ahead_ >= n_) return;
+    std::int32_t top = 0;
+#if defined(__AVX512F__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12, inside the reduction
+    __m512i most = _mm512_setzero_si512();
+    for (int g = 0; g < m; g += 16) {
+      const __mmask16 valid = __mmask16((1u << std::min(16, m - g)) - 1u);
+      most = _mm512_max_epi32(most, _mm512_max_epi32(_mm512_maskz_loadu_epi32(valid, first + g),
+                                                     _mm512_maskz_loadu_epi32(valid, second + g)));
+    }
+    top = _mm512_reduce_max_epi32(most);
+#pragma GCC diagnostic pop
+#else
+    for (int k = 0; k < m; ++k) top = std::max(top, std::max(first[k], second[k]));
+#endif
+    const std::size_t t = std::size_t(top);
+    if (t < ahead_) return;
+    if (t < ahead_ + kFar) return advance(t + 1);
+    std::size_t need = 0;
+    for (int k = 0; k < 2 * m; ++k) {
+      const std::size_t i = std::size_t(k < m ? first[k] : second[k - m]);
+      if (i < ahead_) continue;
+      if (i < ahead_ + kFar) {
+        need = std::max(need, i + 1);
+      } else if (!far_[i / kChunk]) {
+        far_[i / kChunk] = 1;
+        pack_chunk(i / kChunk * kChunk);
+      }
+    }
+    if (need > 0) advance(need);
+  }
+
+ private:
+  void pack_chunk(std::size_t lo) {
+    pack_range(c_, rec_.data(), lo, std::min(n_, lo + kChunk));
+  }
+  void advance(std::size_t need) {
+    const std::size_t to = std::min(n_, (need + kChunk - 1) / kChunk * kChunk);
+    for (std::size_t q = ahead_; q < to; q += kChunk)
+      if (!far_[q / kChunk]) pack_chunk(q);
+    ahead_ = to;
+  }
+
+  const Configuration& c_;
+  std::vector<ParticleRecord>& rec_;
+  const std::size_t n_;
+  std::size_t ahead_ = 0;
+  std::vector<unsigned char> far_;  // chunks packed as far ones
+};
+
 }  // namespace
 
 void fast_forces(const Configuration& c, const std::int32_t* first, const std::int32_t* second,
-                 std::size_t npairs, bool extras, bool gaps, ForceResult& out, NearOut* near) {
+                 std::size_t npairs, bool extras, bool gaps, ForceResult& out, NearOut* near,
+                 const ForcesDone* done) {
   const std::size_t n = c.size();
   thread_local std::vector<ParticleRecord> records;
-  pack_records(c, records);
+  RecordPacker packer(c, records);
   const ImageFrame frame(c.box);
   PairLanesIn l;
   PairLanesOut lo;
+  // Every accumulator is +0 after a completed evaluation (write_out clears what it reads): a
+  // pass over them is needed only where the last one stopped early or had another size.
   thread_local std::vector<Accum> acc;
-  acc.assign(n, Accum{0.0, 0.0, 0.0, 0.0});
+  thread_local bool acc_clear = false;
+  if (!acc_clear || acc.size() != n) acc.assign(n, Accum{0.0, 0.0, 0.0, 0.0});
+  acc_clear = false;
+  // Particles [0, written) are written out (and handed to done).
+  std::size_t written = 0;
   for (std::size_t b = 0; b < npairs; b += kBlock) {
     const int m = int(std::min<std::size_t>(kBlock, npairs - b));
-    gather_block(records.data(), first + b, second + b, m, l);
+    if (done) {
+      // The pairs left have first >= first[b] and second > first: particles below are done.
+      const std::size_t upto = std::size_t(first[b]) & ~std::size_t(7);
+      if (upto >= written + kForcesDoneSlab) {
+        write_out(acc.data(), written, upto, out);
+        (*done)(written, upto);
+        written = upto;
+      }
+    }
+    packer.before(first + b, second + b, m);
+    gather_block(packer.data(), first + b, second + b, m, l);
     if (near) {
       if (extras)
         evaluate_lanes<true, true>(&l, &lo, frame, near->reach);
@@ -240,15 +352,9 @@ void fast_forces(const Configuration& c, const std::int32_t* first, const std::i
       }
     }
   }
-  std::size_t i0 = 0;
-#if defined(__AVX512F__)
-  for (; i0 + 8 <= n; i0 += 8) unpack8(&acc[i0], &out.fx[i0], &out.fy[i0], &out.tau[i0]);
-#endif
-  for (std::size_t i = i0; i < n; ++i) {
-    out.fx[i] = acc[i].fx;
-    out.fy[i] = acc[i].fy;
-    out.tau[i] = acc[i].tau;
-  }
+  write_out(acc.data(), written, n, out);
+  acc_clear = true;
+  if (done) (*done)(written, n);
 }
 
 }  // namespace sphero::detail

@@ -10,7 +10,7 @@ namespace {
 
 void forces_over(const Configuration& c, const std::int32_t* first, const std::int32_t* second,
                  std::size_t npairs, KernelKind kernel, Extras extras, ForceResult& out,
-                 NearList* take) {
+                 NearList* take, bool ordered, const ForcesDone* done) {
   // The fast kernel writes every entry (its per-particle sums start at +0, so they are never -0
   // and equal 0 + sum bit for bit): clearing first would be a pass over 3 arrays for nothing.
   if (kernel == KernelKind::Reference)
@@ -39,11 +39,17 @@ void forces_over(const Configuration& c, const std::int32_t* first, const std::i
     take->first.resize(npairs + kPairLanes), take->second.resize(npairs + kPairLanes);
     near = {take->reach, take->first.data(), take->second.data(), 0};
   }
+  const bool as_it_goes = done && ordered && kernel == KernelKind::Fast;
   if (kernel == KernelKind::Reference)
     detail::reference_forces(c, first, second, npairs, ex, gaps, out, take ? &near : nullptr);
   else
-    detail::fast_forces(c, first, second, npairs, ex, gaps, out, take ? &near : nullptr);
-  if (take) take->first.resize(near.count), take->second.resize(near.count);
+    detail::fast_forces(c, first, second, npairs, ex, gaps, out, take ? &near : nullptr,
+                        as_it_goes ? done : nullptr);
+  if (take) {
+    take->first.resize(near.count), take->second.resize(near.count);
+    take->ordered = ordered;
+  }
+  if (done && !as_it_goes) (*done)(0, c.size());
 }
 
 }  // namespace
@@ -51,17 +57,20 @@ void forces_over(const Configuration& c, const std::int32_t* first, const std::i
 void compute_forces(const Configuration& c, const std::vector<std::int32_t>& first,
                     const std::vector<std::int32_t>& second, KernelKind kernel, Extras extras,
                     ForceResult& out, NearList* take) {
-  forces_over(c, first.data(), second.data(), first.size(), kernel, extras, out, take);
+  forces_over(c, first.data(), second.data(), first.size(), kernel, extras, out, take, false,
+              nullptr);
 }
 
 void compute_forces(const Configuration& c, const NeighborList& nl, KernelKind kernel,
-                    Extras extras, ForceResult& out, NearList* take) {
-  compute_forces(c, nl.first(), nl.second(), kernel, extras, out, take);
+                    Extras extras, ForceResult& out, NearList* take, const ForcesDone* done) {
+  forces_over(c, nl.first().data(), nl.second().data(), nl.size(), kernel, extras, out, take, true,
+              done);
 }
 
 void compute_forces(const Configuration& c, const NearList& near, KernelKind kernel, Extras extras,
-                    ForceResult& out) {
-  forces_over(c, near.first.data(), near.second.data(), near.size(), kernel, extras, out, nullptr);
+                    ForceResult& out, const ForcesDone* done) {
+  forces_over(c, near.first.data(), near.second.data(), near.size(), kernel, extras, out, nullptr,
+              near.ordered, done);
 }
 
 }  // namespace sphero

@@ -8,12 +8,15 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "random_configs.hpp"
 #include "sphero/core/error.hpp"
 #include "sphero/forces/contact.hpp"
 #include "sphero/forces/force_field.hpp"
+#include "sphero/geometry/particle_order.hpp"
 #include "sphero/geometry/spine_geometry.hpp"
 
 namespace sphero {
@@ -206,6 +209,83 @@ TEST(NearList, HoldsThePairsWithinReachAndItsForcesHaveTheBitsOfTheWholeList) {
           EXPECT_LT(near.size(), nl.size());  // it leaves pairs out
         } else {
           EXPECT_EQ(near.size(), nl.size());  // the list's own reach: every pair
+        }
+      }
+    }
+  }
+}
+
+// ForcesDone: ranges of particles that follow each other and cover them all, each handed out
+// with its final forces, torques and gaps (the bits the evaluation ends with, which are the
+// reference kernel's). The fast kernel hands them out as it goes over a neighbour list and over a
+// near list taken from one; over a near list taken from explicit pairs, and the reference kernel,
+// once at the end. N = 6000: the fast kernel packs its records as it goes (RecordPacker), with
+// random positions (partners anywhere in memory, most of them far ahead) and sorted along the
+// cell grid (as in runs). Each evaluation follows one of another configuration, so that no record
+// left from the last evaluation can stand in for one not packed.
+TEST(ForceField, ForcesDoneHandsOutEveryParticleOnceWithItsFinalForces) {
+  for (const double alpha : {0.01, 4.0}) {
+    for (const bool sorted : {false, true}) {
+      Configuration c = dense({alpha, 6000, 107});
+      if (sorted) gather(c, cell_order(c, 0.3));
+      Configuration other = c;
+      for (double& x : other.x) x += 0.37;
+      for (double& uy : other.uy) uy = -uy;
+      const std::size_t n = c.size();
+      NeighborList nl(0.3);
+      nl.build(c, 0.0);
+      ForceResult whole, scratch;
+      NearList near, loose;
+      near.reach = loose.reach = 0.05;
+      compute_forces(c, nl, KernelKind::Reference, Extras::Gaps, whole, &near);
+      compute_forces(c, nl.first(), nl.second(), KernelKind::Reference, Extras::No, whole, &loose);
+      compute_forces(c, nl, KernelKind::Reference, Extras::Gaps, whole);
+      ASSERT_TRUE(near.ordered);
+      ASSERT_FALSE(loose.ordered);
+      ASSERT_EQ(near.first, loose.first);
+      for (const KernelKind kind : {KernelKind::Reference, KernelKind::Fast}) {
+        for (const int over : {0, 1, 2}) {  // the neighbour list, the near list, the loose one
+          const std::string what =
+              std::string(kind == KernelKind::Fast ? "fast" : "reference") + " over " +
+              (over == 0   ? "list"
+               : over == 1 ? "near"
+                           : "loose") +
+              ", alpha " + std::to_string(alpha) + (sorted ? ", sorted" : ", random");
+          ForceResult out, seen;
+          seen.fx.assign(n, std::nan("")), seen.fy = seen.fx, seen.tau = seen.fx;
+          seen.min_gap = seen.fx;
+          std::vector<std::pair<std::size_t, std::size_t>> ranges;
+          auto record = [&](std::size_t lo, std::size_t hi) {
+            ranges.emplace_back(lo, hi);
+            for (std::size_t i = lo; i < hi && i < n; ++i) {
+              seen.fx[i] = out.fx[i], seen.fy[i] = out.fy[i], seen.tau[i] = out.tau[i];
+              seen.min_gap[i] = out.min_gap[i];
+            }
+          };
+          const ForcesDone done(record);
+          compute_forces(other, nl, kind, Extras::No, scratch);
+          if (over == 0) compute_forces(c, nl, kind, Extras::Gaps, out, nullptr, &done);
+          if (over == 1) compute_forces(c, near, kind, Extras::Gaps, out, &done);
+          if (over == 2) compute_forces(c, loose, kind, Extras::Gaps, out, &done);
+          expect_same_bits(whole, out, what.c_str());
+          ASSERT_FALSE(ranges.empty()) << what;
+          EXPECT_EQ(ranges.front().first, 0u) << what;
+          EXPECT_EQ(ranges.back().second, n) << what;
+          for (std::size_t k = 1; k < ranges.size(); ++k)
+            EXPECT_EQ(ranges[k].first, ranges[k - 1].second) << what << ": range " << k;
+          for (std::size_t i = 0; i < n; ++i) {
+            ASSERT_EQ(seen.fx[i], out.fx[i]) << what << ": particle " << i << " handed out early";
+            ASSERT_EQ(seen.fy[i], out.fy[i]) << what << ": particle " << i;
+            ASSERT_EQ(seen.tau[i], out.tau[i]) << what << ": particle " << i;
+            ASSERT_EQ(seen.min_gap[i], out.min_gap[i]) << what << ": particle " << i;
+          }
+          if (kind == KernelKind::Fast && over < 2) {
+            EXPECT_GE(ranges.size(), n / (2 * kForcesDoneSlab)) << what;
+            for (std::size_t k = 0; k + 1 < ranges.size(); ++k)
+              EXPECT_GE(ranges[k].second - ranges[k].first, kForcesDoneSlab) << what;
+          } else {
+            EXPECT_EQ(ranges.size(), 1u) << what;
+          }
         }
       }
     }

@@ -355,6 +355,37 @@ TEST(NearList, ChangesNoBitOfARun) {
   }
 }
 
+// The stages' passes run on slabs of particles from inside the force evaluations
+// (IntegratorParams::stages_in_slabs, ForcesDone) or after them: the same run to the bit, with
+// list builds (and reorders) at both stages, over the near list and the whole list, with samples.
+// N = 3000: several slabs per evaluation.
+TEST(HeunIntegrator, StagesInSlabsChangeNoBitOfARun) {
+  for (const double alpha : {0.01, 4.0}) {
+    const Configuration c = test::relaxed_configuration(alpha, 0.88, 3000, 79);
+    std::vector<DynamicState> ends;
+    std::vector<ArrayMap> samplers;
+    std::vector<long long> builds;
+    for (const bool slabs : {false, true}) {
+      IntegratorParams p;
+      p.gdot = 1e-2;
+      p.stages_in_slabs = slabs;
+      HeunIntegrator h(p, c);
+      Sampler smp(h.mobility(), p.gdot, alpha, ContactMeasurementOptions{});
+      for (int s = 0; s < 400; ++s) h.step(s % 10 == 0 ? &smp : nullptr);
+      ends.push_back(h.state());
+      samplers.emplace_back();
+      smp.save(samplers.back());
+      builds.push_back(h.list_builds());
+    }
+    EXPECT_TRUE(same_bits(ends[0], ends[1])) << "alpha " << alpha;
+    ASSERT_EQ(samplers[0].size(), samplers[1].size());
+    for (const auto& [key, values] : samplers[0])
+      EXPECT_TRUE(same_bits(values, samplers[1].at(key))) << "alpha " << alpha << ": " << key;
+    EXPECT_EQ(builds[0], builds[1]);
+    EXPECT_GT(builds[0], 3) << "alpha " << alpha;
+  }
+}
+
 // Pairs driven into contact from just beyond the near list's reach: disks of radius 0.5 in a row
 // along x, B A ... C D, with A pushed right by B and C left by D (overlaps of 0.4 d), nothing
 // sheared. The A-C gap closes at up to 0.02 per step. Each run is compared bit for bit, step by

@@ -153,6 +153,30 @@ TEST(NeighborList, HandlesUnwrappedPositions) {
   EXPECT_EQ(as_set(nl.first(), nl.second()), want);
 }
 
+// The order the fast kernel relies on to hand out finished particles (ForcesDone): first
+// nondecreasing, first < second, from the cell lists and from the brute-force search of small
+// boxes alike.
+TEST(NeighborList, PairsComeByFirstParticleWithTheSecondAbove) {
+  test::Rng rng(205);
+  for (const std::size_t N : {std::size_t(30), std::size_t(400), std::size_t(3000)}) {
+    for (const double alpha : {0.01, 4.0}) {
+      const Configuration c = test::random_configuration(N, alpha, 0.85, rng);
+      NeighborList nl(0.3);
+      nl.build(c, 0.0);
+      ASSERT_GT(nl.size(), N / 2);
+      if (N == 30 && alpha == 4.0) {
+        ASSERT_LT(NeighborList::grid(c, 0.3).cells, 3);  // the brute-force search
+      }
+      for (std::size_t k = 0; k < nl.size(); ++k) {
+        ASSERT_LT(nl.first()[k], nl.second()[k]) << "N " << N << ", pair " << k;
+        if (k > 0) {
+          ASSERT_LE(nl.first()[k - 1], nl.first()[k]) << "N " << N << ", pair " << k;
+        }
+      }
+    }
+  }
+}
+
 TEST(NeighborList, OrderIsDeterministic) {
   test::Rng rng(204);
   const Configuration c = test::random_configuration(256, 1.0, 0.85, rng);

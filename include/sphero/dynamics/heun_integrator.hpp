@@ -36,6 +36,11 @@ struct IntegratorParams {
   // reach is fewer pairs, taken more often.
   double near_reach = 0.005;
   double near_steps = 20;
+  // Whether each stage's pass over the particles (rates, predictor or corrector, rotation, the
+  // motions) runs on each slab of particles as soon as the force evaluation has finished them
+  // (ForcesDone, force_field.hpp), while their data are in cache, or after it. The same bits
+  // either way; off only to compare.
+  bool stages_in_slabs = true;
   KernelKind kernel = KernelKind::Fast;
   // When particles are sorted along the cell grid: never, at the start and at every list build
   // (runs), or in addition at every step with a list build forced there (tests).

@@ -4,8 +4,10 @@
 // (tests compare everything against it); the fast kernel gathers pairs in blocks and evaluates
 // the whole pair law branch-free under a contact mask so the compiler vectorises it. Runs use the
 // fast kernel only, so a run's bits do not depend on anything but its parameters.
+#include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 #include "sphero/forces/near_list.hpp"
@@ -40,11 +42,35 @@ struct ForceResult {
 // start-up relaxation's caps), a per-particle minimum that costs more than the rest together.
 enum class Extras { No, Yes, Gaps };
 
+// Called by an evaluation with ranges [lo, hi) of particles that follow each other and cover
+// them all, each as soon as the forces and torques of its particles (out.fx, fy, tau; min_gap
+// too) are final; the sums and the crossing only after the last. A pass over the particles that
+// runs from it finds their forces, and much of the rest, still in cache (the integrator's stages:
+// at N = 65536 its arrays are far larger than the caches). The fast kernel calls it every
+// kForcesDoneSlab particles or more over a neighbour list or a near list taken from one (their
+// pairs come with first nondecreasing and first < second, so the particles below the first
+// particle of the next pair are done); otherwise once, after the evaluation. It refers to the
+// callable, which must outlive the evaluation.
+class ForcesDone {
+ public:
+  template <class F, class = std::enable_if_t<!std::is_same_v<std::decay_t<F>, ForcesDone>>>
+  explicit ForcesDone(F& f)
+      : obj_(&f),
+        call_([](void* o, std::size_t lo, std::size_t hi) { (*static_cast<F*>(o))(lo, hi); }) {}
+  void operator()(std::size_t lo, std::size_t hi) const { call_(obj_, lo, hi); }
+
+ private:
+  void* obj_;
+  void (*call_)(void*, std::size_t, std::size_t);
+};
+inline constexpr std::size_t kForcesDoneSlab = 512;
+
 // With `take`, the evaluation also takes the near list of the pairs (near_list.hpp: those with
 // spine distance below d + take->reach, or crossed, in list order) into *take (its first and
-// second; the caller marks it taken).
+// second; the caller marks it taken). `done`: see ForcesDone.
 void compute_forces(const Configuration& c, const NeighborList& nl, KernelKind kernel,
-                    Extras extras, ForceResult& out, NearList* take = nullptr);
+                    Extras extras, ForceResult& out, NearList* take = nullptr,
+                    const ForcesDone* done = nullptr);
 
 // The same over explicit pair arrays (brute-force lists in tests).
 void compute_forces(const Configuration& c, const std::vector<std::int32_t>& first,
@@ -53,6 +79,6 @@ void compute_forces(const Configuration& c, const std::vector<std::int32_t>& fir
 
 // Over the pairs of a near list (the same bits as over the whole list while it holds).
 void compute_forces(const Configuration& c, const NearList& near, KernelKind kernel, Extras extras,
-                    ForceResult& out);
+                    ForceResult& out, const ForcesDone* done = nullptr);
 
 }  // namespace sphero

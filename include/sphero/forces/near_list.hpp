@@ -23,6 +23,9 @@ struct NearList {
   double motion = 0;    // M
   double strain = 0;    // total strain when taken
   long long takes = 0;  // statistics: how often taken
+  // Taken from a NeighborList, whose order it keeps (first nondecreasing, first < second): what
+  // lets the fast kernel hand out finished particles as it goes (ForcesDone, force_field.hpp).
+  bool ordered = false;
   std::vector<std::int32_t> first, second;
 
   // Rounding in the motions and positions (about 1e-14 per step at L of a few hundred) and in the

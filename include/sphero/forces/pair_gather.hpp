@@ -93,17 +93,21 @@ inline void pack8(const double* x, const double* y, const double* ux, const doub
 #endif
 }  // namespace lane_gather
 
+// The records of particles [lo, hi) of c into out[lo, hi) (lo a multiple of 8 for the transpose).
+inline void pack_range(const Configuration& c, ParticleRecord* out, std::size_t lo,
+                       std::size_t hi) {
+  std::size_t i = lo;
+#if defined(__AVX512F__)
+  for (; i + 8 <= hi; i += 8)
+    lane_gather::pack8(&c.x[i], &c.y[i], &c.ux[i], &c.uy[i], &c.A[i], &c.R[i], &out[i]);
+#endif
+  for (; i < hi; ++i) out[i] = {c.x[i], c.y[i], c.ux[i], c.uy[i], c.A[i], c.R[i], 0.0, 0.0};
+}
+
 // The records of every particle of c.
 inline void pack_records(const Configuration& c, std::vector<ParticleRecord>& out) {
-  const std::size_t n = c.size();
-  out.resize(n);
-  std::size_t i0 = 0;
-#if defined(__AVX512F__)
-  for (; i0 + 8 <= n; i0 += 8)
-    lane_gather::pack8(&c.x[i0], &c.y[i0], &c.ux[i0], &c.uy[i0], &c.A[i0], &c.R[i0], &out[i0]);
-#endif
-  for (std::size_t i = i0; i < n; ++i)
-    out[i] = {c.x[i], c.y[i], c.ux[i], c.uy[i], c.A[i], c.R[i], 0.0, 0.0};
+  out.resize(c.size());
+  pack_range(c, out.data(), 0, c.size());
 }
 
 // Lanes 0..kPairLanes-1 from pairs first[k], second[k], k < m (1 <= m <= kPairLanes): padding
