@@ -374,6 +374,7 @@ void HeunIntegrator::step(StepObserver* obs) {
   const NeighborList::Reference& ref = nl_.reference();
   std::uint64_t most = 0;
   int flags = 0;
+  TopTwo pm;          // the two largest motions at the predictor
   double t_pass = 0;  // of the passes run inside an evaluation
   auto pass1 = [&](std::size_t lo, std::size_t hi) {
     Clock c(times_ != nullptr);
@@ -386,6 +387,7 @@ void HeunIntegrator::step(StepObserver* obs) {
                     pred_.x.data() + lo, pred_.y.data() + lo, pred_.ux.data() + lo,
                     pred_.uy.data() + lo, motion_.data() + lo, m);
     most = m > most ? m : most;
+    pm = merge(pm, top_two(motion_.data() + lo, hi - lo));  // while the motions are in cache
     c.lap(&t_pass);
   };
   const ForcesDone done1(pass1);
@@ -414,8 +416,8 @@ void HeunIntegrator::step(StepObserver* obs) {
     fix_big_angles(n, cfg_.ux.data(), cfg_.uy.data(), angle_.data(), pdnx_.data(), pdny_.data(),
                    cfg_.A.data(), ref.ux.data(), ref.uy.data(), pred_.ux.data(), pred_.uy.data(),
                    motion_.data());
+    pm = top_two(motion_.data(), n);
   }
-  const TopTwo pm = top_two(motion_.data(), n);
   clock.lap(&t_on);
   if (obs) {
     obs->observe(cfg_, nl_, near_on ? &near_ : nullptr, f1_, k1_, strain_, step_);
@@ -444,6 +446,7 @@ void HeunIntegrator::step(StepObserver* obs) {
   // stops after the pass (the state is then part-updated), naming the particles.
   const NeighborList::Reference& ref2 = nl_.reference();
   most = 0, flags = 0, t_pass = 0;
+  next_motion_ = TopTwo{};
   auto pass2 = [&](std::size_t lo, std::size_t hi) {
     Clock c(times_ != nullptr);
     std::uint64_t m = 0;
@@ -457,6 +460,7 @@ void HeunIntegrator::step(StepObserver* obs) {
                cfg_.theta.data() + lo, angle_.data() + lo, dnx_.data() + lo, dny_.data() + lo,
                new_ux_.data() + lo, new_uy_.data() + lo, motion_.data() + lo, m);
     most = m > most ? m : most;
+    next_motion_ = merge(next_motion_, top_two(motion_.data() + lo, hi - lo));
     c.lap(&t_pass);
   };
   const ForcesDone done2(pass2);
@@ -481,13 +485,14 @@ void HeunIntegrator::step(StepObserver* obs) {
     std::fill(pdny_.begin(), pdny_.end(), 0.0);
     nonfinite_error(pred_, pdnx_, pdny_, k2_, 2);
   }
-  if (flags & kBigAngle)
+  if (flags & kBigAngle) {
     fix_big_angles(n, cfg_.ux.data(), cfg_.uy.data(), angle_.data(), dnx_.data(), dny_.data(),
                    cfg_.A.data(), ref2.ux.data(), ref2.uy.data(), new_ux_.data(), new_uy_.data(),
                    motion_.data());
+    next_motion_ = top_two(motion_.data(), n);
+  }
   if (flags & kOut)
     for (std::size_t i = 0; i < n; ++i) pred_.box.wrap(cfg_.x[i], cfg_.y[i]);
-  next_motion_ = top_two(motion_.data(), n);
   have_motion_ = true;
   cfg_.ux.swap(new_ux_);
   cfg_.uy.swap(new_uy_);

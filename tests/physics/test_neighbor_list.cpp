@@ -177,6 +177,34 @@ TEST(NeighborList, PairsComeByFirstParticleWithTheSecondAbove) {
   }
 }
 
+// merge: the two largest of a set from the two largest of its parts, split anywhere (as the
+// integrator splits its motions into slabs), with repeats, zeros, infinities and NaN (counted as
+// infinite), against top_two of the whole.
+TEST(NeighborList, TopTwoOfPartsMergeToTheTopTwoOfTheWhole) {
+  test::Rng rng(206);
+  for (int trial = 0; trial < 400; ++trial) {
+    const std::size_t n = rng.index(70);
+    std::vector<double> m(n);
+    for (double& v : m) {
+      const std::size_t kind = rng.index(20);
+      v = kind == 0   ? 0.0
+          : kind == 1 ? INFINITY
+          : kind == 2 ? NAN
+          : kind < 6  ? 0.25
+                      : rng.uniform();
+    }
+    const TopTwo whole = top_two(m.data(), n);
+    TopTwo parts;
+    for (std::size_t lo = 0; lo < n;) {
+      const std::size_t hi = std::min(n, lo + 1 + rng.index(20));
+      parts = merge(parts, top_two(m.data() + lo, hi - lo));
+      lo = hi;
+    }
+    ASSERT_EQ(parts.m1, whole.m1) << "trial " << trial;
+    ASSERT_EQ(parts.m2, whole.m2) << "trial " << trial;
+  }
+}
+
 TEST(NeighborList, OrderIsDeterministic) {
   test::Rng rng(204);
   const Configuration c = test::random_configuration(256, 1.0, 0.85, rng);

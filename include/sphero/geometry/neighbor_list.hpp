@@ -85,6 +85,15 @@ struct TopTwo {
   double m1 = 0, m2 = 0;
 };
 TopTwo top_two(const double* m, std::size_t n);
+// The two largest of the union of two sets, from the two largest of each (for values >= 0, as
+// motions are): top_two of a range in parts, exactly.
+inline TopTwo merge(const TopTwo& a, const TopTwo& b) {
+  TopTwo t;
+  t.m1 = a.m1 < b.m1 ? b.m1 : a.m1;
+  const double lo = a.m1 < b.m1 ? a.m1 : b.m1, next = a.m2 < b.m2 ? b.m2 : a.m2;
+  t.m2 = lo < next ? next : lo;
+  return t;
+}
 
 // All pairs with spine distance < d_ij + skin by brute force (tests and tiny systems).
 void brute_force_pairs(const Configuration& c, double skin, std::vector<std::int32_t>& first,
