@@ -131,6 +131,13 @@ inline int nonfinite(double v) {
   return !(std::abs(v) <= std::numeric_limits<double>::max());
 }
 
+// A particle's motion since the list build (the list bound's m_i): non-affine displacement plus
+// the sweep of its spine tips.
+inline double motion(double dnx, double dny, double A, double ux, double uy, double rx, double ry) {
+  const double ex = ux - rx, ey = uy - ry;
+  return std::sqrt(dnx * dnx + dny * dny) + A * std::sqrt(ex * ex + ey * ey);
+}
+
 // Flags of the fused loops: a non-finite result, a rotation angle beyond the polynomial's range,
 // a position outside the box.
 constexpr int kBad = 1, kBigAngle = 2, kOut = 4;
@@ -149,9 +156,8 @@ inline std::uint64_t motion_bits(double sx, double sy, double A, double angle) {
 constexpr double kStepRounding = 1e-11;
 
 // Stage 1 after the first force evaluation, one pass: the rates k1, the predictor
-// x* = x + dt k1 (unwrapped), the rotated spines, a bound of each particle's motion for the
-// second list check (list_motion_bound) and the largest motion of this stage (motion_bits) for
-// the near list's.
+// x* = x + dt k1 (unwrapped), the rotated spines, each particle's motion for the second list
+// check and the largest motion of this stage (motion_bits) for the near list's.
 // The arrays do not overlap (restrict: the loop vectorises).
 int stage1(std::size_t n, double dt, double gdot, const double* __restrict x,
            const double* __restrict y, const double* __restrict ux, const double* __restrict uy,
@@ -177,7 +183,7 @@ int stage1(std::size_t n, double dt, double gdot, const double* __restrict x,
     double ox, oy;
     rotate_small(ux[i], uy[i], a, ox, oy);
     pux[i] = ox, puy[i] = oy;
-    mot[i] = list_motion_bound(ddx, ddy, A[i], ox, oy, rx[i], ry[i]);
+    mot[i] = motion(ddx, ddy, A[i], ox, oy, rx[i], ry[i]);
     const std::uint64_t m = motion_bits(sx, sy, A[i], a);
     top = m > top ? m : top;
     bad |= nonfinite(px[i] + py[i] + a + ddx + ddy);
@@ -191,8 +197,8 @@ int stage1(std::size_t n, double dt, double gdot, const double* __restrict x,
 // stage-1 forces and the state as the step began: the bits of stage 1, and three arrays fewer to
 // stream than reading them back) and k2 at the predictor, the corrector
 // x += h (k1 + k2) (h = dt/2) with theta and the non-affine displacements, the rotated
-// spines (into nux, nuy), a bound of each particle's motion for the next step's first list
-// check and the largest motion of the step (motion_bits); whether a position left the box (kOut).
+// spines (into nux, nuy), each particle's motion for the next step's first list check and the
+// largest motion of the step (motion_bits); whether a position left the box (kOut).
 int stage2(std::size_t n, double h, double gdot, double L, const double* __restrict py,
            const double* __restrict pux, const double* __restrict puy, const double* __restrict A,
            const double* __restrict f1x, const double* __restrict f1y,
@@ -233,7 +239,7 @@ int stage2(std::size_t n, double h, double gdot, double L, const double* __restr
     double ox, oy;
     rotate_small(ux[i], uy[i], dth, ox, oy);
     nux[i] = ox, nuy[i] = oy;
-    mot[i] = list_motion_bound(ddx, ddy, A[i], ox, oy, rx[i], ry[i]);
+    mot[i] = motion(ddx, ddy, A[i], ox, oy, rx[i], ry[i]);
   }
   most = top;
   return (bad ? kBad : 0) | (big ? kBigAngle : 0) | (out ? kOut : 0);
@@ -247,7 +253,7 @@ void fix_big_angles(std::size_t n, const double* ux, const double* uy, const dou
     if (std::abs(a[i]) < 0.05) continue;
     ox[i] = ux[i], oy[i] = uy[i];
     rotate_unit(ox[i], oy[i], a[i]);
-    mot[i] = list_motion(dnx[i], dny[i], A[i], ox[i], oy[i], rx[i], ry[i]);
+    mot[i] = motion(dnx[i], dny[i], A[i], ox[i], oy[i], rx[i], ry[i]);
   }
 }
 
@@ -318,16 +324,6 @@ void HeunIntegrator::predicted_displacements() {
   }
 }
 
-// The motions (list_motion) of configuration c with non-affine displacements dnx, dny into
-// motion_, and the two largest.
-TopTwo HeunIntegrator::exact_motions(const Configuration& c, const std::vector<double>& dnx,
-                                     const std::vector<double>& dny) {
-  const NeighborList::Reference& ref = nl_.reference();
-  for (std::size_t i = 0; i < c.size(); ++i)
-    motion_[i] = list_motion(dnx[i], dny[i], c.A[i], c.ux[i], c.uy[i], ref.ux[i], ref.uy[i]);
-  return top_two(motion_.data(), c.size());
-}
-
 // The reach of the next near list: IntegratorParams::near_reach.
 double HeunIntegrator::near_reach() const {
   const double least = p_.near_reach, most = std::max(least, 0.5 * p_.skin);
@@ -341,17 +337,16 @@ void HeunIntegrator::step(StepObserver* obs) {
   Clock clock(times_ != nullptr);
   double t_lists = 0, t_f1 = 0, t_f2 = 0, t_on = 0;
 
-  // First list check, on the bounds of the motions the previous step's corrector loop left; where
-  // they reach the skin, on the motions.
-  if (!have_motion_) next_motion_ = exact_motions(cfg_, dnx_, dny_);
-  const bool every = p_.reorder == IntegratorParams::Reorder::EveryStep;
-  bool build1 = every || nl_.bound_reached(next_motion_.m1, next_motion_.m2, strain_);
-  if (build1 && !every && have_motion_) {
-    next_motion_ = exact_motions(cfg_, dnx_, dny_);
-    build1 = nl_.bound_reached(next_motion_.m1, next_motion_.m2, strain_);
+  // First list check, on the motions the previous step's corrector loop left.
+  if (!have_motion_) {
+    for (std::size_t i = 0; i < n; ++i)
+      motion_[i] = motion(dnx_[i], dny_[i], cfg_.A[i], cfg_.ux[i], cfg_.uy[i],
+                          nl_.reference().ux[i], nl_.reference().uy[i]);
+    next_motion_ = top_two(motion_.data(), n);
   }
   have_motion_ = false;
-  if (build1) {
+  const bool every = p_.reorder == IntegratorParams::Reorder::EveryStep;
+  if (every || nl_.bound_reached(next_motion_.m1, next_motion_.m2, strain_)) {
     check_finite_for_build(cfg_, dnx_, dny_, 1);
     if (p_.reorder != IntegratorParams::Reorder::Off) reorder(cfg_);
     nl_.build(cfg_, strain_);
@@ -430,14 +425,8 @@ void HeunIntegrator::step(StepObserver* obs) {
     clock.lap(&t_obs);
   }
 
-  // The second check, the same way.
-  bool build2 = nl_.bound_reached(pm.m1, pm.m2, strain_pred);
-  if (build2) {
+  if (nl_.bound_reached(pm.m1, pm.m2, strain_pred)) {
     predicted_displacements();
-    pm = exact_motions(pred_, pdnx_, pdny_);
-    build2 = nl_.bound_reached(pm.m1, pm.m2, strain_pred);
-  }
-  if (build2) {
     check_finite_for_build(pred_, pdnx_, pdny_, 2);
     if (p_.reorder != IntegratorParams::Reorder::Off) reorder(pred_);
     nl_.build(pred_, strain_pred);

@@ -235,8 +235,11 @@ bool NeighborList::needs_rebuild(const Configuration& c, const std::vector<doubl
   const double* uy = c.uy.data();
   const double* rx = ref_.ux.data();
   const double* ry = ref_.uy.data();
-  for (std::size_t i = 0; i < n; ++i)
-    motion_[i] = list_motion(dnx[i], dny[i], c.A[i], ux[i], uy[i], rx[i], ry[i]);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double ex = ux[i] - rx[i], ey = uy[i] - ry[i];
+    motion_[i] =
+        std::sqrt(dnx[i] * dnx[i] + dny[i] * dny[i]) + c.A[i] * std::sqrt(ex * ex + ey * ey);
+  }
   const TopTwo t = top_two(motion_.data(), n);  // NaN forces a rebuild, where it is reported
   return bound_reached(t.m1, t.m2, strain);
 }

@@ -177,40 +177,6 @@ TEST(NeighborList, PairsComeByFirstParticleWithTheSecondAbove) {
   }
 }
 
-// list_motion_bound: never below list_motion and never above kMotionBoundRatio times it, over
-// random displacements and turns at all scales and at the ratios where the chord is exact
-// (0, 1) or worst (sqrt 2 - 1); NaN and inf stay so (they force a rebuild either way).
-TEST(NeighborList, MotionBoundIsAboveTheMotionAndWithinItsRatio) {
-  test::Rng rng(207);
-  double worst = 1.0;
-  for (int trial = 0; trial < 200000; ++trial) {
-    const double scale = std::pow(10.0, rng.uniform(-12.0, 1.0));
-    double dx = rng.uniform(-1.0, 1.0) * scale, dy = rng.uniform(-1.0, 1.0) * scale;
-    const std::size_t kind = rng.index(6);
-    if (kind == 1) dy = 0.0;
-    if (kind == 2) dy = dx;
-    if (kind == 3) dy = (std::sqrt(2.0) - 1.0) * dx;
-    const double A = rng.index(4) == 0 ? 0.0 : rng.uniform(0.0, 5.0);
-    const double th = rng.uniform(-3.0, 3.0), turn = kind == 4 ? 0.0 : rng.uniform(-0.3, 0.3);
-    const double rx = std::cos(th), ry = std::sin(th);
-    const double ux = std::cos(th + turn), uy = std::sin(th + turn);
-    const double m = list_motion(dx, dy, A, ux, uy, rx, ry);
-    const double b = list_motion_bound(dx, dy, A, ux, uy, rx, ry);
-    ASSERT_GE(b, m) << "trial " << trial;
-    ASSERT_LE(b, kMotionBoundRatio * m) << "trial " << trial;
-    if (m > 0) worst = std::max(worst, b / m);
-  }
-  EXPECT_GT(worst, 1.08);  // the ratio is reached: the bound is no looser than it needs to be
-  const double nan = std::nan(""), inf = INFINITY;
-  EXPECT_TRUE(std::isnan(list_motion_bound(nan, 0.1, 1.0, 1.0, 0.0, 1.0, 0.0)));
-  EXPECT_TRUE(std::isnan(list_motion_bound(0.1, nan, 1.0, 1.0, 0.0, 1.0, 0.0)));
-  EXPECT_TRUE(std::isnan(list_motion_bound(0.1, 0.1, 1.0, 1.0, nan, 1.0, 0.0)));
-  EXPECT_TRUE(std::isnan(list_motion_bound(0.1, 0.1, 1.0, nan, 0.0, 1.0, 0.0)));
-  EXPECT_EQ(list_motion_bound(inf, 0.1, 1.0, 1.0, 0.0, 1.0, 0.0), inf);
-  EXPECT_EQ(list_motion_bound(0.1, -inf, 1.0, 1.0, 0.0, 1.0, 0.0), inf);
-  EXPECT_EQ(list_motion_bound(0.0, 0.0, 2.0, 1.0, 0.0, 1.0, 0.0), 0.0);
-}
-
 // merge: the two largest of a set from the two largest of its parts, split anywhere (as the
 // integrator splits its motions into slabs), with repeats, zeros, infinities and NaN (counted as
 // infinite), against top_two of the whole.

@@ -117,8 +117,6 @@ class HeunIntegrator {
   void init_workspace();
   void reorder(const Configuration& by);
   void predicted_displacements();
-  TopTwo exact_motions(const Configuration& c, const std::vector<double>& dnx,
-                       const std::vector<double>& dny);
   double near_reach() const;
   void check_finite_for_build(const Configuration& c, const std::vector<double>& dnx,
                               const std::vector<double>& dny, int stage) const;
@@ -137,8 +135,8 @@ class HeunIntegrator {
   std::vector<double> angle_, new_ux_, new_uy_, motion_;
   std::vector<std::int32_t> order_;
   long long reorders_ = 0;
-  // Upper bounds of the two largest motions of the state (list_motion_bound) for the first
-  // stage's list check, from the previous step's corrector loop (none after construction).
+  // The two largest motions of the state for the first stage's list check, computed by the
+  // previous step's corrector loop (not valid after construction).
   bool have_motion_ = false;
   TopTwo next_motion_;
   NearList near_;

@@ -79,30 +79,6 @@ class NeighborList {
   mutable std::vector<double> motion_;
 };
 
-// m_i of the rebuild criterion: non-affine displacement (dnx, dny) plus A times the distance of
-// the spine direction (ux, uy) from the one at the build (rx, ry).
-inline double list_motion(double dnx, double dny, double A, double ux, double uy, double rx,
-                          double ry) {
-  const double ex = ux - rx, ey = uy - ry;
-  return std::sqrt(dnx * dnx + dny * dny) + A * std::sqrt(ex * ex + ey * ey);
-}
-
-// An upper bound of list_motion without its square roots (they cost about a nanosecond per
-// particle and stage): sqrt(a^2 + b^2) <= max + (sqrt 2 - 1) min (the chord of a convex function
-// of min / max), written a + b - (2 - sqrt 2) min so that a NaN in either stays NaN, times
-// 1 + 2^-40 for the rounding of both forms. At most kMotionBoundRatio times list_motion, so that
-// where the two largest bounds do not reach the skin, the two largest motions do not either.
-inline constexpr double kMotionBoundRatio = 1.0825;  // sqrt(4 - 2 sqrt 2) = 1.08239...
-inline double list_motion_bound(double dnx, double dny, double A, double ux, double uy, double rx,
-                                double ry) {
-  constexpr double kChord = 0.58578643762690485;  // 2 - sqrt 2, rounded down
-  const auto hyp = [](double a, double b) {
-    a = std::abs(a), b = std::abs(b);
-    return a + b - kChord * (b < a ? b : a);
-  };
-  return (hyp(dnx, dny) + A * hyp(ux - rx, uy - ry)) * (1.0 + 0x1p-40);
-}
-
 // The two largest of m[0..n) (m1 >= m2; 0 where n < 2). NaN counts as infinite. Branch-free over
 // lanes, so it vectorises; the result is exact (a maximum does not round).
 struct TopTwo {
