@@ -269,12 +269,13 @@ void fast_forces(const Configuration& c, const std::int32_t* first, const std::i
   acc_clear = false;
   // Particles [0, written) are written out (and handed to done).
   std::size_t written = 0;
+  const std::size_t slab = n > kForcesDoneAbove ? kForcesDoneSlab : n;
   for (std::size_t b = 0; b < npairs; b += kBlock) {
     const int m = int(std::min<std::size_t>(kBlock, npairs - b));
     if (done) {
       // The pairs left have first >= first[b] and second > first: particles below are done.
       const std::size_t upto = std::size_t(first[b]) & ~std::size_t(7);
-      if (upto >= written + kForcesDoneSlab) {
+      if (upto >= written + slab) {
         write_out(acc.data(), written, upto, out);
         (*done)(written, upto);
         written = upto;

@@ -358,10 +358,10 @@ TEST(NearList, ChangesNoBitOfARun) {
 // The stages' passes run on slabs of particles from inside the force evaluations
 // (IntegratorParams::stages_in_slabs, ForcesDone) or after them: the same run to the bit, with
 // list builds (and reorders) at both stages, over the near list and the whole list, with samples.
-// N = 3000: several slabs per evaluation.
+// N = 5000: several slabs per evaluation, and records packed as the kernel goes.
 TEST(HeunIntegrator, StagesInSlabsChangeNoBitOfARun) {
   for (const double alpha : {0.01, 4.0}) {
-    const Configuration c = test::relaxed_configuration(alpha, 0.88, 3000, 79);
+    const Configuration c = test::relaxed_configuration(alpha, 0.88, 5000, 79);
     std::vector<DynamicState> ends;
     std::vector<ArrayMap> samplers;
     std::vector<long long> builds;

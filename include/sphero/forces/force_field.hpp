@@ -49,8 +49,10 @@ enum class Extras { No, Yes, Gaps };
 // at N = 65536 its arrays are far larger than the caches). The fast kernel calls it every
 // kForcesDoneSlab particles or more over a neighbour list or a near list taken from one (their
 // pairs come with first nondecreasing and first < second, so the particles below the first
-// particle of the next pair are done); otherwise once, after the evaluation. It refers to the
-// callable, which must outlive the evaluation.
+// particle of the next pair are done) of more than kForcesDoneAbove particles; otherwise once,
+// after the evaluation (at N = 1024 a pass inside the evaluation cost 1-2%: it evicts the pair
+// loop's lines from the first-level cache, while everything stays in the second). It refers to
+// the callable, which must outlive the evaluation.
 class ForcesDone {
  public:
   template <class F, class = std::enable_if_t<!std::is_same_v<std::decay_t<F>, ForcesDone>>>
@@ -63,7 +65,7 @@ class ForcesDone {
   void* obj_;
   void (*call_)(void*, std::size_t, std::size_t);
 };
-inline constexpr std::size_t kForcesDoneSlab = 512;
+inline constexpr std::size_t kForcesDoneSlab = 512, kForcesDoneAbove = 4096;
 
 // With `take`, the evaluation also takes the near list of the pairs (near_list.hpp: those with
 // spine distance below d + take->reach, or crossed, in list order) into *take (its first and
