@@ -308,6 +308,34 @@ TEST(HeunKernels, FastAndReferenceGiveTheSameBitsAndEachIsBitReproducible) {
   }
 }
 
+// A run of `steps` steps at gdot = 1e-2 with a sample every 10: its end, every array of its
+// sampler (the series and every contact histogram) and its statistics.
+struct SampledRun {
+  DynamicState end;
+  ArrayMap sampler;
+  long long near_evaluations = 0, takes = 0, builds = 0;
+};
+SampledRun sampled_run(IntegratorParams p, const Configuration& c, double alpha, int steps) {
+  p.gdot = 1e-2;
+  HeunIntegrator h(p, c);
+  Sampler smp(h.mobility(), p.gdot, alpha, ContactMeasurementOptions{});
+  for (int s = 0; s < steps; ++s) h.step(s % 10 == 0 ? &smp : nullptr);
+  SampledRun r;
+  r.end = h.state();
+  smp.save(r.sampler);
+  r.near_evaluations = h.near_evaluations();
+  r.takes = h.near_list().takes;
+  r.builds = h.list_builds();
+  return r;
+}
+
+void expect_same_run(const SampledRun& a, const SampledRun& b, const std::string& what) {
+  EXPECT_TRUE(same_bits(a.end, b.end)) << what;
+  ASSERT_EQ(a.sampler.size(), b.sampler.size()) << what;
+  for (const auto& [key, values] : a.sampler)
+    EXPECT_TRUE(same_bits(values, b.sampler.at(key))) << what << ": " << key;
+}
+
 // The near list (forces/near_list.hpp) changes no bit: runs with it off, as in runs, at a reach so
 // small that it is taken nearly every step, and at one past the skin give the same trajectory,
 // list builds at either stage included, and the same samples (the sampler takes its contacts from
@@ -315,9 +343,7 @@ TEST(HeunKernels, FastAndReferenceGiveTheSameBitsAndEachIsBitReproducible) {
 TEST(NearList, ChangesNoBitOfARun) {
   for (const double alpha : {0.0, 1.0, 4.0}) {
     const Configuration c = test::relaxed_configuration(alpha, 0.88, 64, 78);
-    std::vector<DynamicState> ends;
-    std::vector<ArrayMap> samplers;  // the series and every contact histogram
-    std::vector<long long> near_evaluations, takes;
+    std::vector<SampledRun> runs;
     // Off, as in runs, fixed at 0.002 (taken nearly every step), fixed past the skin.
     for (const auto& [reach, steps] :
          {std::pair<double, double>{0.0, 0.0},
@@ -325,33 +351,21 @@ TEST(NearList, ChangesNoBitOfARun) {
           {0.002, 0.0},
           {0.5, 0.0}}) {
       IntegratorParams p;
-      p.gdot = 1e-2;
       p.near_reach = reach;
       p.near_steps = steps;
-      HeunIntegrator h(p, c);
-      Sampler smp(h.mobility(), p.gdot, alpha, ContactMeasurementOptions{});
-      for (int s = 0; s < 1000; ++s) h.step(s % 10 == 0 ? &smp : nullptr);
-      ends.push_back(h.state());
-      samplers.emplace_back();
-      smp.save(samplers.back());
-      near_evaluations.push_back(h.near_evaluations());
-      takes.push_back(h.near_list().takes);
+      runs.push_back(sampled_run(p, c, alpha, 1000));
     }
-    for (std::size_t k = 1; k < ends.size(); ++k) {
-      EXPECT_TRUE(same_bits(ends[0], ends[k])) << "alpha " << alpha << ", run " << k;
-      ASSERT_EQ(samplers[0].size(), samplers[k].size());
-      for (const auto& [key, values] : samplers[0])
-        EXPECT_TRUE(same_bits(values, samplers[k].at(key)))
-            << "alpha " << alpha << ", run " << k << ": " << key;
-    }
+    for (std::size_t k = 1; k < runs.size(); ++k)
+      expect_same_run(runs[0], runs[k],
+                      "alpha " + std::to_string(alpha) + ", run " + std::to_string(k));
     std::cout << "alpha " << alpha << ": evaluations over the near list (of 2000) as in runs "
-              << near_evaluations[1] << ", 0.002 " << near_evaluations[2] << ", 0.5 "
-              << near_evaluations[3] << "; taken at 0.002 " << takes[2] << " times\n";
-    EXPECT_EQ(near_evaluations[0], 0);
-    EXPECT_GT(near_evaluations[1], 1000) << alpha;
-    EXPECT_GT(takes[2], 900) << alpha;  // nearly every step
-    EXPECT_GT(near_evaluations[3], 1900) << alpha;
-    EXPECT_GT(ends[0].list_ref.builds, 5);
+              << runs[1].near_evaluations << ", 0.002 " << runs[2].near_evaluations << ", 0.5 "
+              << runs[3].near_evaluations << "; taken at 0.002 " << runs[2].takes << " times\n";
+    EXPECT_EQ(runs[0].near_evaluations, 0);
+    EXPECT_GT(runs[1].near_evaluations, 1000) << alpha;
+    EXPECT_GT(runs[2].takes, 900) << alpha;  // nearly every step
+    EXPECT_GT(runs[3].near_evaluations, 1900) << alpha;
+    EXPECT_GT(runs[0].end.list_ref.builds, 5);
   }
 }
 
@@ -362,27 +376,13 @@ TEST(NearList, ChangesNoBitOfARun) {
 TEST(HeunIntegrator, StagesInSlabsChangeNoBitOfARun) {
   for (const double alpha : {0.01, 4.0}) {
     const Configuration c = test::relaxed_configuration(alpha, 0.88, 5000, 79);
-    std::vector<DynamicState> ends;
-    std::vector<ArrayMap> samplers;
-    std::vector<long long> builds;
-    for (const bool slabs : {false, true}) {
-      IntegratorParams p;
-      p.gdot = 1e-2;
-      p.stages_in_slabs = slabs;
-      HeunIntegrator h(p, c);
-      Sampler smp(h.mobility(), p.gdot, alpha, ContactMeasurementOptions{});
-      for (int s = 0; s < 400; ++s) h.step(s % 10 == 0 ? &smp : nullptr);
-      ends.push_back(h.state());
-      samplers.emplace_back();
-      smp.save(samplers.back());
-      builds.push_back(h.list_builds());
-    }
-    EXPECT_TRUE(same_bits(ends[0], ends[1])) << "alpha " << alpha;
-    ASSERT_EQ(samplers[0].size(), samplers[1].size());
-    for (const auto& [key, values] : samplers[0])
-      EXPECT_TRUE(same_bits(values, samplers[1].at(key))) << "alpha " << alpha << ": " << key;
-    EXPECT_EQ(builds[0], builds[1]);
-    EXPECT_GT(builds[0], 3) << "alpha " << alpha;
+    IntegratorParams off, on;
+    off.stages_in_slabs = false;
+    on.stages_in_slabs = true;
+    const SampledRun a = sampled_run(off, c, alpha, 400), b = sampled_run(on, c, alpha, 400);
+    expect_same_run(a, b, "alpha " + std::to_string(alpha));
+    EXPECT_EQ(a.builds, b.builds);
+    EXPECT_GT(a.builds, 3) << "alpha " << alpha;
   }
 }
 

@@ -5,7 +5,9 @@
 // Spines rotate by the step's angle; their unit vectors are renormalised each step.
 // The neighbour list is checked before each of the two force evaluations. The forces are
 // evaluated over the near list (forces/near_list.hpp) while it holds, taken at the first stage
-// when it does not: the same bits as over the whole neighbour list, over fewer pairs.
+// when it does not: the same bits as over the whole neighbour list, over fewer pairs. Above a few
+// thousand particles each stage's pass over the particles runs on each slab of them as the force
+// evaluation finishes it (ForcesDone, forces/force_field.hpp), while its data are in cache.
 //
 // Particle order. The arrays are kept in an internal order, sorted along the cell grid
 // (geometry/particle_order.hpp) at the start and at every neighbour-list build (at either stage;
