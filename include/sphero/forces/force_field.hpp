@@ -52,7 +52,8 @@ enum class Extras { No, Yes, Gaps };
 // particle of the next pair are done) of more than kForcesDoneAbove particles; otherwise once,
 // after the evaluation (at N = 1024 a pass inside the evaluation cost 1-2%: it evicts the pair
 // loop's lines from the first-level cache, while everything stays in the second). It refers to
-// the callable, which must outlive the evaluation.
+// the callable, which must outlive the evaluation and must not evaluate forces itself (the
+// kernel's workspace is in use).
 class ForcesDone {
  public:
   template <class F, class = std::enable_if_t<!std::is_same_v<std::decay_t<F>, ForcesDone>>>
