@@ -390,22 +390,19 @@ void HeunIntegrator::step(StepObserver* obs) {
     pm = merge(pm, top_two(motion_.data() + lo, hi - lo));  // while the motions are in cache
     c.lap(&t_pass);
   };
-  const ForcesDone done1(pass1);
-  const ForcesDone* in1 = p_.stages_in_slabs ? &done1 : nullptr;
+  const ForcesDone done1(pass1, p_.slabs_above);  // in slabs or once, after the evaluation
   if (near1) {
-    compute_forces(cfg_, near_, p_.kernel, ex1, f1_, in1);
+    compute_forces(cfg_, near_, p_.kernel, ex1, f1_, &done1);
     ++near_evaluations_;
   } else {
     near_.valid = false;  // rewritten by the take: not valid until it completes
     if (near_on) near_.reach = near_reach();
-    compute_forces(cfg_, nl_, p_.kernel, ex1, f1_, near_on ? &near_ : nullptr, in1);
+    compute_forces(cfg_, nl_, p_.kernel, ex1, f1_, near_on ? &near_ : nullptr, &done1);
     if (near_on) near_.taken(strain_);
   }
   check_forces(f1_, 1);  // a crossing first: the pass has moved only the predictor
   clock.lap(&t_f1);
-  if (!in1) pass1(0, n);
-  clock.lap(&t_on);
-  if (in1) t_f1 -= t_pass, t_on += t_pass;  // the passes inside the evaluation
+  t_f1 -= t_pass, t_on += t_pass;  // the pass is not part of the evaluation
   const double pred_motion = lane::double_of(most) + kStepRounding;
   // The stage-1 rates as arrays only where they are read: the observer, the error, the fix.
   if (obs || flags) compute_rates(cfg_, f1_, mob_, gdot, k1_);
@@ -463,18 +460,16 @@ void HeunIntegrator::step(StepObserver* obs) {
     next_motion_ = merge(next_motion_, top_two(motion_.data() + lo, hi - lo));
     c.lap(&t_pass);
   };
-  const ForcesDone done2(pass2);
-  const ForcesDone* in2 = p_.stages_in_slabs ? &done2 : nullptr;
+  const ForcesDone done2(pass2, p_.slabs_above);
   if (near2) {
-    compute_forces(pred_, near_, p_.kernel, Extras::No, f2_, in2);
+    compute_forces(pred_, near_, p_.kernel, Extras::No, f2_, &done2);
     ++near_evaluations_;
   } else {
-    compute_forces(pred_, nl_, p_.kernel, Extras::No, f2_, nullptr, in2);
+    compute_forces(pred_, nl_, p_.kernel, Extras::No, f2_, nullptr, &done2);
   }
   check_forces(f2_, 2);
   clock.lap(&t_f2);
-  if (!in2) pass2(0, n);
-  if (in2) t_f2 -= t_pass, t_on += t_pass;
+  t_f2 -= t_pass, t_on += t_pass;
   last_step_motion_ = lane::double_of(most) + kStepRounding;
   near_.motion += last_step_motion_;
   if (flags & kBad) {

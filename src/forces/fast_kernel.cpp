@@ -175,20 +175,20 @@ void write_out(Accum* acc, std::size_t lo, std::size_t hi, ForceResult& out) {
   }
 }
 
-// The records (pair_gather.hpp), packed all at once where they stay in cache until read, and at
-// large N just ahead of the pairs that read them: a record is then read back while it is in
-// cache, and the configuration's lines it came from are still there for the caller's pass
-// (ForcesDone). Particles below ahead_ are packed, and a particle beyond ahead_ + kFar (a
-// partner across the box's edge in y) is packed with its chunk alone. Any order of pairs works,
-// and a record packed twice is the same record.
+// The records (pair_gather.hpp), packed all at once, or (ahead: at large N, where the particles
+// are handed out as they are done) just ahead of the pairs that read them: a record is then read
+// back while it is in cache, and the configuration's lines it came from are still there for the
+// caller's pass (ForcesDone). Particles below ahead_ are packed, and a particle beyond ahead_ +
+// kFar (a partner across the box's edge in y) is packed with its chunk alone. Any order of pairs
+// works, and a record packed twice is the same record.
 class RecordPacker {
  public:
-  static constexpr std::size_t kChunk = 64, kFar = 4096, kAllUpTo = 4096;
+  static constexpr std::size_t kChunk = 64, kFar = 4096;
 
-  RecordPacker(const Configuration& c, std::vector<ParticleRecord>& records)
+  RecordPacker(const Configuration& c, std::vector<ParticleRecord>& records, bool ahead)
       : c_(c), rec_(records), n_(c.size()) {
     rec_.resize(n_);
-    if (n_ <= kAllUpTo) {
+    if (!ahead) {
       pack_range(c_, rec_.data(), 0, n_);
       ahead_ = n_;
     } else {
@@ -257,7 +257,7 @@ void fast_forces(const Configuration& c, const std::int32_t* first, const std::i
                  const ForcesDone* done) {
   const std::size_t n = c.size();
   thread_local std::vector<ParticleRecord> records;
-  RecordPacker packer(c, records);
+  RecordPacker packer(c, records, done != nullptr);
   const ImageFrame frame(c.box);
   PairLanesIn l;
   PairLanesOut lo;
@@ -269,13 +269,12 @@ void fast_forces(const Configuration& c, const std::int32_t* first, const std::i
   acc_clear = false;
   // Particles [0, written) are written out (and handed to done).
   std::size_t written = 0;
-  const std::size_t slab = n > kForcesDoneAbove ? kForcesDoneSlab : n;
   for (std::size_t b = 0; b < npairs; b += kBlock) {
     const int m = int(std::min<std::size_t>(kBlock, npairs - b));
     if (done) {
       // The pairs left have first >= first[b] and second > first: particles below are done.
       const std::size_t upto = std::size_t(first[b]) & ~std::size_t(7);
-      if (upto >= written + slab) {
+      if (upto >= written + kForcesDoneSlab) {
         write_out(acc.data(), written, upto, out);
         (*done)(written, upto);
         written = upto;

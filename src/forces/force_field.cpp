@@ -39,7 +39,7 @@ void forces_over(const Configuration& c, const std::int32_t* first, const std::i
     take->first.resize(npairs + kPairLanes), take->second.resize(npairs + kPairLanes);
     near = {take->reach, take->first.data(), take->second.data(), 0};
   }
-  const bool as_it_goes = done && ordered && kernel == KernelKind::Fast;
+  const bool as_it_goes = done && ordered && kernel == KernelKind::Fast && c.size() > done->above();
   if (kernel == KernelKind::Reference)
     detail::reference_forces(c, first, second, npairs, ex, gaps, out, take ? &near : nullptr);
   else

@@ -19,7 +19,8 @@ struct NearOut {
 // spine distance below d + near->reach or crossed into *near, in pair order.
 void reference_forces(const Configuration& c, const std::int32_t* first, const std::int32_t* second,
                       std::size_t npairs, bool extras, bool gaps, ForceResult& out, NearOut* near);
-// The fast kernel with `done` (pairs ordered as ForcesDone requires) calls it as it goes.
+// The fast kernel with `done` (pairs ordered as ForcesDone requires) calls it as it goes and
+// packs its records just ahead of the pairs.
 void fast_forces(const Configuration& c, const std::int32_t* first, const std::int32_t* second,
                  std::size_t npairs, bool extras, bool gaps, ForceResult& out, NearOut* near,
                  const ForcesDone* done);

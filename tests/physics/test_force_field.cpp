@@ -218,16 +218,19 @@ TEST(NearList, HoldsThePairsWithinReachAndItsForcesHaveTheBitsOfTheWholeList) {
 // ForcesDone: ranges of particles that follow each other and cover them all, each handed out
 // with its final forces, torques and gaps (the bits the evaluation ends with, which are the
 // reference kernel's). The fast kernel hands them out as it goes over a neighbour list and over a
-// near list taken from one of more than kForcesDoneAbove particles; over a near list taken from
-// explicit pairs, over fewer particles (one case of 2000) and from the reference kernel, once at
-// the end. N = 6000: the fast kernel packs its records as it goes (RecordPacker), with random
-// positions (partners anywhere in memory, most of them far ahead) and sorted along the cell grid
-// (as in runs). Each evaluation follows one of another configuration, so that no record left
-// from the last evaluation can stand in for one not packed.
+// near list taken from one of more particles than its threshold (set to 0 here but in one case,
+// where the default is above N); over a near list taken from explicit pairs, below the
+// threshold and from the reference kernel, once at the end. N = 6000: the fast kernel packs its
+// records as it goes (RecordPacker), with random positions (partners anywhere in memory, most of
+// them far ahead) and sorted along the cell grid (as in runs). Each evaluation follows one of
+// another configuration, so that no record left from the last evaluation can stand in for one not
+// packed.
 TEST(ForceField, ForcesDoneHandsOutEveryParticleOnceWithItsFinalForces) {
   for (const double alpha : {0.01, 4.0}) {
     for (const bool sorted : {false, true}) {
-      Configuration c = dense({alpha, sorted ? 6000u : (alpha < 1 ? 6000u : 2000u), 107});
+      Configuration c = dense({alpha, 6000, 107});
+      // As it goes above `above` particles (one case at the default, above 6000).
+      const std::size_t above = sorted || alpha < 1 ? 0 : ForcesDone::kDefaultAbove;
       if (sorted) gather(c, cell_order(c, 0.3));
       Configuration other = c;
       for (double& x : other.x) x += 0.37;
@@ -263,7 +266,7 @@ TEST(ForceField, ForcesDoneHandsOutEveryParticleOnceWithItsFinalForces) {
               seen.min_gap[i] = out.min_gap[i];
             }
           };
-          const ForcesDone done(record);
+          const ForcesDone done(record, above);
           compute_forces(other, nl, kind, Extras::No, scratch);
           if (over == 0) compute_forces(c, nl, kind, Extras::Gaps, out, nullptr, &done);
           if (over == 1) compute_forces(c, near, kind, Extras::Gaps, out, &done);
@@ -280,7 +283,7 @@ TEST(ForceField, ForcesDoneHandsOutEveryParticleOnceWithItsFinalForces) {
             ASSERT_EQ(seen.tau[i], out.tau[i]) << what << ": particle " << i;
             ASSERT_EQ(seen.min_gap[i], out.min_gap[i]) << what << ": particle " << i;
           }
-          if (kind == KernelKind::Fast && over < 2 && n > kForcesDoneAbove) {
+          if (kind == KernelKind::Fast && over < 2 && n > above) {
             EXPECT_GE(ranges.size(), n / (2 * kForcesDoneSlab)) << what;
             for (std::size_t k = 0; k + 1 < ranges.size(); ++k)
               EXPECT_GE(ranges[k].second - ranges[k].first, kForcesDoneSlab) << what;

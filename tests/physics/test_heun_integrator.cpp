@@ -370,15 +370,15 @@ TEST(NearList, ChangesNoBitOfARun) {
 }
 
 // The stages' passes run on slabs of particles from inside the force evaluations
-// (IntegratorParams::stages_in_slabs, ForcesDone) or after them: the same run to the bit, with
+// (IntegratorParams::slabs_above, ForcesDone) or after them: the same run to the bit, with
 // list builds (and reorders) at both stages, over the near list and the whole list, with samples.
 // N = 5000: several slabs per evaluation, and records packed as the kernel goes.
 TEST(HeunIntegrator, StagesInSlabsChangeNoBitOfARun) {
   for (const double alpha : {0.01, 4.0}) {
     const Configuration c = test::relaxed_configuration(alpha, 0.88, 5000, 79);
     IntegratorParams off, on;
-    off.stages_in_slabs = false;
-    on.stages_in_slabs = true;
+    off.slabs_above = std::numeric_limits<std::size_t>::max();
+    on.slabs_above = 0;
     const SampledRun a = sampled_run(off, c, alpha, 400), b = sampled_run(on, c, alpha, 400);
     expect_same_run(a, b, "alpha " + std::to_string(alpha));
     EXPECT_EQ(a.builds, b.builds);

@@ -5,9 +5,10 @@
 // Spines rotate by the step's angle; their unit vectors are renormalised each step.
 // The neighbour list is checked before each of the two force evaluations. The forces are
 // evaluated over the near list (forces/near_list.hpp) while it holds, taken at the first stage
-// when it does not: the same bits as over the whole neighbour list, over fewer pairs. Above a few
-// thousand particles each stage's pass over the particles runs on each slab of them as the force
-// evaluation finishes it (ForcesDone, forces/force_field.hpp), while its data are in cache.
+// when it does not: the same bits as over the whole neighbour list, over fewer pairs. Above
+// IntegratorParams::slabs_above particles each stage's pass over the particles runs on each slab
+// of them as the force evaluation finishes it (ForcesDone, forces/force_field.hpp), while its
+// data are in cache.
 //
 // Particle order. The arrays are kept in an internal order, sorted along the cell grid
 // (geometry/particle_order.hpp) at the start and at every neighbour-list build (at either stage;
@@ -38,11 +39,11 @@ struct IntegratorParams {
   // reach is fewer pairs, taken more often.
   double near_reach = 0.005;
   double near_steps = 20;
-  // Whether each stage's pass over the particles (rates, predictor or corrector, rotation, the
-  // motions) runs on each slab of particles as soon as the force evaluation has finished them
-  // (ForcesDone, force_field.hpp), while their data are in cache, or after it. The same bits
-  // either way; off only to compare.
-  bool stages_in_slabs = true;
+  // Above how many particles each stage's pass over the particles (rates, predictor or
+  // corrector, rotation, the motions) runs on each slab of them as soon as the force evaluation
+  // has finished it, while its data are in cache (ForcesDone, force_field.hpp, where the default
+  // was measured), instead of after the evaluation. The same bits either way.
+  std::size_t slabs_above = ForcesDone::kDefaultAbove;
   KernelKind kernel = KernelKind::Fast;
   // When particles are sorted along the cell grid: never, at the start and at every list build
   // (runs), or in addition at every step with a list build forced there (tests).

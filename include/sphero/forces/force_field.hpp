@@ -49,24 +49,31 @@ enum class Extras { No, Yes, Gaps };
 // at N = 65536 its arrays are far larger than the caches). The fast kernel calls it every
 // kForcesDoneSlab particles or more over a neighbour list or a near list taken from one (their
 // pairs come with first nondecreasing and first < second, so the particles below the first
-// particle of the next pair are done) of more than kForcesDoneAbove particles; otherwise once,
-// after the evaluation (at N = 1024 a pass inside the evaluation cost 1-2%: it evicts the pair
-// loop's lines from the first-level cache, while everything stays in the second). It refers to
-// the callable, which must outlive the evaluation and must not evaluate forces itself (the
-// kernel's workspace is in use).
+// particle of the next pair are done) of more than `above` particles, and then also packs its
+// records just ahead of the pairs that read them; otherwise once, after the evaluation. The
+// default was measured on this project's machine (L2 1 MiB, L3 32 MiB shared): with the
+// integrator's passes, 1.5-2.7% slower at N = 1024 and 5-10% at 16384 (a pass inside the
+// evaluation evicts the pair loop's lines from the first-level cache, while the rest is in the
+// caches anyway), 5-10% faster at 32768 and 12-22% at 65536. It refers to the callable, which
+// must outlive the evaluation and must not evaluate forces itself (the kernel's workspace is in
+// use).
 class ForcesDone {
  public:
+  static constexpr std::size_t kDefaultAbove = 16384;
   template <class F, class = std::enable_if_t<!std::is_same_v<std::decay_t<F>, ForcesDone>>>
-  explicit ForcesDone(F& f)
+  explicit ForcesDone(F& f, std::size_t above = kDefaultAbove)
       : obj_(&f),
-        call_([](void* o, std::size_t lo, std::size_t hi) { (*static_cast<F*>(o))(lo, hi); }) {}
+        call_([](void* o, std::size_t lo, std::size_t hi) { (*static_cast<F*>(o))(lo, hi); }),
+        above_(above) {}
   void operator()(std::size_t lo, std::size_t hi) const { call_(obj_, lo, hi); }
+  std::size_t above() const { return above_; }
 
  private:
   void* obj_;
   void (*call_)(void*, std::size_t, std::size_t);
+  std::size_t above_;
 };
-inline constexpr std::size_t kForcesDoneSlab = 512, kForcesDoneAbove = 4096;
+inline constexpr std::size_t kForcesDoneSlab = 512;
 
 // With `take`, the evaluation also takes the near list of the pairs (near_list.hpp: those with
 // spine distance below d + take->reach, or crossed, in list order) into *take (its first and
