@@ -53,6 +53,9 @@ constexpr char kUsage[] =
     "the list bound; list builds with reorders), and the extra cost of the measurement suite\n"
     "every 100 steps (the median over pairs of 100-step chunks with and without a sample; and\n"
     "best/100: the fastest sampled step less the fastest plain one, over 100 plain steps).\n"
+    "At N other than 1024, x1024: the cost per particle-step against N = 1024's of the same\n"
+    "case (warmed up alike), from chunks of about 10^5 particle-steps of each in turn in one\n"
+    "process, the median over 15 pairs: both see the same machine speed.\n"
     "  --steps S        timed steps per case at N <= 1024 (default 20000; S 1024/N above, at\n"
     "                   least 200; the reference kernel runs a quarter of them)\n"
     "  --warmup W       steps after the start-up relaxation before timing, at every N (default\n"
@@ -125,7 +128,8 @@ bool parse_sizes(const char* text, std::vector<std::size_t>& out) {
   return !out.empty();
 }
 
-void run_case(const Case& c, std::size_t N, long long steps, long long warmup) {
+// The case's start at N particles: placement and start-up relaxation.
+Configuration start_of(const Case& c, std::size_t N) {
   PlacementParams pp;
   pp.N = N;
   pp.alpha = c.alpha;
@@ -137,9 +141,30 @@ void run_case(const Case& c, std::size_t N, long long steps, long long warmup) {
   const std::vector<std::int32_t> perm = cell_order(cfg, RelaxParams{}.skin);
   if (!perm.empty()) gather(cfg, perm);
   startup_relaxation(cfg, RelaxParams{});
+  return cfg;
+}
+
+// The cost per particle-step of `big` against that of `small` (N = 1024), in one process:
+// chunks of about 10^5 particle-steps of each in turn, so that both see the same machine
+// speed; the median over 15 pairs of chunks of the ratio. A shared machine's speed (and its
+// memory's load) moves both alike within a pair, where tables made at different times differ
+// by more than the effect.
+double paired_ratio(HeunIntegrator& big, HeunIntegrator& small) {
+  const double nb = double(big.configuration().size()), ns = double(small.configuration().size());
+  const long long kb = std::max(1LL, std::llround(1e5 / nb)), ks = std::llround(1e5 / ns);
+  std::vector<double> r;
+  for (int k = 0; k < 15; ++k) {
+    const double ts = time_steps(small, ks) / double(ks) / ns;
+    const double tb = time_steps(big, kb) / double(kb) / nb;
+    r.push_back(tb / ts);
+  }
+  return median(r);
+}
+
+void run_case(const Case& c, std::size_t N, long long steps, long long warmup) {
   IntegratorParams ip;
   ip.gdot = 1e-4;
-  HeunIntegrator fast(ip, cfg);
+  HeunIntegrator fast(ip, start_of(c, N));
   for (long long s = 0; s < warmup; ++s) fast.step();
   IntegratorParams rp = ip;
   rp.kernel = KernelKind::Reference;
@@ -186,6 +211,12 @@ void run_case(const Case& c, std::size_t N, long long steps, long long warmup) {
     best_sampled = std::min(best_sampled, ps), best_plain = std::min(best_plain, pu);
   }
   const double sample_cost = median(extra), chunk = median(plain);
+  double vs1024 = 1.0;
+  if (N != 1024) {
+    HeunIntegrator small(ip, start_of(c, 1024));
+    for (long long s = 0; s < warmup; ++s) small.step();
+    vs1024 = paired_ratio(unmeasured, small);
+  }
   const double best = (best_sampled - best_plain) / (100 * best_plain);
   const double ns_fast = tf / double(steps) / double(N) * 1e9;
   const double ns_ref = tr / double(ref_steps) / double(N) * 1e9;
@@ -195,12 +226,12 @@ void run_case(const Case& c, std::size_t N, long long steps, long long warmup) {
       "%6.3g %6.3f %6zu %7.2f %6.2f %9.0f %8.1f %6.1f %7.1f %7.1f %7.1f %7.2f %8.1f %7.2f %7.2f "
       "%6lld "
       "%5lld "
-      "%+10.1f%% %9.0f %+8.1f%%\n",
+      "%+10.1f%% %9.0f %+8.1f%% %7.3f\n",
       c.alpha, c.phi, N, double(fast.neighbor_list().size()) / double(N),
       double(fast.near_list().size()) / double(N), double(steps) / tf, ns_fast,
       best_chunk / double(N) * 1e9, pf.f1, pf.f2, pf.on, pf.lists, ns_ref, ns_ref / ns_fast,
       kernel_speedup, rebuilds, reorders, 100.0 * sample_cost / chunk, sample_cost * 1e6,
-      100.0 * best);
+      100.0 * best, vs1024);
   std::fflush(stdout);
 }
 
@@ -258,12 +289,14 @@ int main(int argc, char** argv) {
       "# ns per particle-step: whole step; force evaluations 1 and 2, the O(N) rest (rates,\n"
       "# predictor, corrector, rotation, wrap, list bound) and list builds with reorders; the\n"
       "# reference kernel's whole step, the speed-up of the step and of the force evaluations;\n"
-      "# pairs/N: the neighbour list, near/N: the near list the forces run over\n",
+      "# pairs/N: the neighbour list, near/N: the near list the forces run over; x1024: the cost\n"
+      "# per particle-step against N = 1024's of the same case, timed in turns in one process\n",
       steps, warmup);
-  std::printf("%6s %6s %6s %7s %6s %9s %8s %6s %7s %7s %7s %7s %8s %7s %7s %6s %5s %11s %9s %9s\n",
-              "alpha", "phi", "N", "pairs/N", "near/N", "steps/s", "ns/(N s)", "best", "force1",
-              "force2", "O(N)", "lists", "ref step", "step x", "force x", "builds", "sorts",
-              "measure/100", "us/sample", "best/100");
+  std::printf(
+      "%6s %6s %6s %7s %6s %9s %8s %6s %7s %7s %7s %7s %8s %7s %7s %6s %5s %11s %9s %9s %7s\n",
+      "alpha", "phi", "N", "pairs/N", "near/N", "steps/s", "ns/(N s)", "best", "force1", "force2",
+      "O(N)", "lists", "ref step", "step x", "force x", "builds", "sorts", "measure/100",
+      "us/sample", "best/100", "x1024");
   for (const std::size_t N : sizes) {
     const double scale = N > 1024 ? 1024.0 / double(N) : 1.0;
     const long long s = std::max(200LL, std::llround(double(steps) * scale));
