@@ -88,6 +88,55 @@ double next_down(double x) {
   return x;
 }
 
+// LocationBins::fold and bin_of_arc as selects (they vectorise; the same values). The bin and
+// whether it is a flat one come back as doubles (small integers, exact).
+// LocationBins::fold's general form, which gives the folded values too (fold's comment), but
+// for -0, folded to +0, which lands in the same bin.
+SPHERO_ALWAYS_INLINE double fold_lane(double lambda, double H) {
+  const double g = lambda - H * std::floor(lambda / H);
+  const double h = g >= H ? g - H : g;
+  return h > 0 ? h : 0.0;
+}
+struct BinLane {
+  double bin, flat;
+};
+SPHERO_ALWAYS_INLINE BinLane bin_lane(double lambda, double H, double fb, double fe, double alpha,
+                                      double cap, double nf) {
+  const double l = fold_lane(lambda, H);
+  // The part as a number: 0 right cap, 1 flat side, 2 left cap (fb <= fe), and selects on one
+  // comparison of it (GCC 12 vectorises no select on a combination of two).
+  const double part = (l < fb ? 0.0 : 1.0) + (l < fe ? 0.0 : 1.0);
+  const bool flat = part == 1.0;
+  const double from = flat ? fb : 0.5 * part * fe;
+  const double length = flat ? 2 * alpha : kHalfPi;
+  const double base = flat ? cap : 0.5 * part * (cap + nf);
+  const double n = flat ? nf : cap;
+  return {base + lane::clamp(std::floor((l - from) / length * n), 0.0, n - 1), flat ? 1.0 : 0.0};
+}
+
+// The running sums of a row (W, F, Z_m, points) and the sample's flat weight in registers while a
+// batch of contacts is added in order: the additions of add_totals, one contact after another.
+struct Totals {
+  double s[9];
+  double flat;
+  Totals(const double* r, std::size_t nb, double flat_weight) : flat(flat_weight) {
+    for (int q = 0; q < 9; ++q) s[q] = r[2 * nb + std::size_t(q)];
+  }
+  // on_flat: 1 or 0. Adding its zero leaves the flat sum as it is: that is never -0 (it starts
+  // at +0), and no branch mispredicts on the random parts of a sample's points.
+  SPHERO_ALWAYS_INLINE void add(const double* z, double w, double f, double on_flat) {
+    s[0] += w;
+    s[1] += w * f;
+    for (int q = 0; q < 6; ++q) s[2 + q] += w * z[q];
+    s[8] += 1;
+    flat += on_flat * w;
+  }
+  void store(double* r, std::size_t nb, double& flat_weight) const {
+    for (int q = 0; q < 9; ++q) r[2 * nb + std::size_t(q)] = s[q];
+    flat_weight = flat;
+  }
+};
+
 // Adds the totals of one contact to row r: W, F, Z_m, points.
 void add_totals(double* r, std::size_t nb, const Orders& z, double w, double f) {
   r[2 * nb] += w;
@@ -195,6 +244,77 @@ bool bin_stretch(const LocationBins& bins, double* r, double a, double b, bool o
   return true;
 }
 
+// What a point contact needs before it is binned, for n points in a loop that vectorises: its bin
+// and whether that is a flat one (bin_lane), and exp(i m vartheta), m = 2, 4, 6, from its surface
+// vector (sa, sb) as ContactEnd::e2 and orders_of compute them.
+void prepare_points(std::size_t n, const LocationBins& bins, const double* __restrict lambda,
+                    const double* __restrict sa, const double* __restrict sb,
+                    std::int32_t* __restrict bin, double* __restrict flat, double* __restrict z0,
+                    double* __restrict z1, double* __restrict z2, double* __restrict z3,
+                    double* __restrict z4, double* __restrict z5) {
+  const double H = bins.half_perimeter(), fb = bins.flat_begin(), fe = bins.flat_end();
+  const double alpha = bins.alpha(), cap = bins.cap_bins(), nf = bins.flat_bins();
+  for (std::size_t k = 0; k < n; ++k) {
+    const BinLane b = bin_lane(lambda[k], H, fb, fe, alpha, cap, nf);
+    bin[k] = std::int32_t(b.bin), flat[k] = b.flat;
+    const double x = sa[k], y = sb[k], q = x * x + y * y;
+    const double e2r = (x - y) * (x + y) / q, e2i = 2 * x * y / q;
+    const double e4r = e2r * e2r - e2i * e2i, e4i = e2r * e2i + e2i * e2r;
+    z0[k] = e2r, z1[k] = e2i, z2[k] = e4r, z3[k] = e4i;
+    z4[k] = e4r * e2r - e4i * e2i, z5[k] = e4r * e2i + e4i * e2r;
+  }
+}
+
+// Eight doubles (one AVX-512 register; two or four elsewhere, with the same operations).
+typedef double Lanes8 __attribute__((vector_size(64)));
+inline Lanes8 splat(double v) {
+  return Lanes8{v, v, v, v, v, v, v, v};
+}
+
+// The flat bins' shares of n prepared stretches (open: the overlap of [a, b] with the bin times
+// scale, in bins first..last; empty: w in the bin first = last), into w_row and, times f, into
+// f_row: what share_over_bins and add_point_to add one stretch after another, bin by bin in the
+// same order, with 32 bins' sums held in registers over all stretches (carried through memory
+// from one stretch to the next at shifting offsets, every sum waited for the last store).
+void share_stretches(const LocationBins& bins, double* w_row, double* f_row, std::size_t n,
+                     const double* a, const double* b, const double* open, const double* first,
+                     const double* last, const double* scale, const double* f, double w) {
+  constexpr std::size_t kGroups = 4, kWidth = 8 * kGroups;
+  const std::size_t lo = std::size_t(bins.cap_bins()), hi = lo + std::size_t(bins.flat_bins());
+  const double* e = bins.arc_edges().data();
+  const Lanes8 zero = splat(0.0), vw = splat(w);
+  for (std::size_t g = lo; g < hi; g += kWidth) {
+    // Lanes past the flat side get bin index -1, which no stretch covers.
+    Lanes8 bin[kGroups], el[kGroups], eh[kGroups], sw[kGroups], sf[kGroups];
+    for (std::size_t q = 0; q < kGroups; ++q)
+      for (std::size_t l = 0; l < 8; ++l) {
+        const std::size_t k = g + 8 * q + l;
+        const bool in = k < hi;
+        bin[q][l] = in ? double(k) : -1.0;
+        el[q][l] = in ? e[k] : 0.0, eh[q][l] = in ? e[k + 1] : 0.0;
+        sw[q][l] = in ? w_row[k] : 0.0, sf[q][l] = in ? f_row[k] : 0.0;
+      }
+    for (std::size_t s = 0; s < n; ++s) {
+      const Lanes8 va = splat(a[s]), vb = splat(b[s]), vs = splat(scale[s]), vf = splat(f[s]);
+      const Lanes8 v0 = splat(first[s]), v1 = splat(last[s]);
+      const bool is_open = open[s] != 0.0;
+      for (std::size_t q = 0; q < kGroups; ++q) {
+        const Lanes8 top = vb < eh[q] ? vb : eh[q], bottom = va > el[q] ? va : el[q];
+        const Lanes8 overlap = top - bottom;
+        const Lanes8 sh = is_open ? (overlap > zero ? overlap : zero) * vs : vw;
+        const auto covered = (bin[q] >= v0) & (bin[q] <= v1);
+        sw[q] = covered ? sw[q] + sh : sw[q];
+        sf[q] = covered ? sf[q] + sh * vf : sf[q];
+      }
+    }
+    for (std::size_t q = 0; q < kGroups; ++q)
+      for (std::size_t l = 0; l < 8; ++l) {
+        const std::size_t k = g + 8 * q + l;
+        if (k < hi) w_row[k] = sw[q][l], f_row[k] = sf[q][l];
+      }
+  }
+}
+
 // A stretch contact into row r; returns whether it lies on the flat side. The same functions as
 // add_stretches, for one stretch.
 bool add_stretch_to(const LocationBins& bins, double* r, double lambda_lo, double lambda_hi,
@@ -295,10 +415,31 @@ void LocationSample::add_stretch(double lambda_lo, double lambda_hi, double w, d
   if (add_stretch_to(bins_, row_.data(), lambda_lo, lambda_hi, w, f)) flat_weight_ += w;
 }
 
+void LocationSample::add_points(std::size_t n, const double* lambda, const double* sa,
+                                const double* sb, const double* f, double w) {
+  // The maths for all first (prepare_points), then the sums in order: the bits of add_point one
+  // by one.
+  PointScratch& t = point_scratch_;
+  t.bin.resize(n), t.flat.resize(n);
+  for (std::vector<double>& v : t.z) v.resize(n);
+  prepare_points(n, bins_, lambda, sa, sb, t.bin.data(), t.flat.data(), t.z[0].data(),
+                 t.z[1].data(), t.z[2].data(), t.z[3].data(), t.z[4].data(), t.z[5].data());
+  double* r = row_.data();
+  Totals totals(r, nb_, flat_weight_);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t b = std::size_t(t.bin[k]);
+    r[b] += w;
+    r[nb_ + b] += w * f[k];
+    const double z[6] = {t.z[0][k], t.z[1][k], t.z[2][k], t.z[3][k], t.z[4][k], t.z[5][k]};
+    totals.add(z, w, f[k], t.flat[k]);
+  }
+  totals.store(r, nb_, flat_weight_);
+}
+
 void LocationSample::add_stretches(std::size_t n, const double* lambda_lo, const double* lambda_hi,
                                    const double* f, double w) {
-  // The maths for all first (prepare_stretches), then the binning in order (bin_stretch): the
-  // bits of add_stretch one by one.
+  // The maths for all first (prepare_stretches), then the totals in order and the bins' shares
+  // bin by bin in order (share_stretches): the bits of add_stretch one by one (bin_stretch).
   StretchScratch& t = stretch_scratch_;
   for (std::vector<double>* v : {&t.a, &t.b, &t.open, &t.first, &t.last, &t.scale}) v->resize(n);
   for (std::vector<double>& v : t.z) v.resize(n);
@@ -306,13 +447,30 @@ void LocationSample::add_stretches(std::size_t n, const double* lambda_lo, const
                     t.a.data(), t.b.data(), t.open.data(), t.z[0].data(), t.z[1].data(),
                     t.z[2].data(), t.z[3].data(), t.z[4].data(), t.z[5].data());
   stretch_bins(n, bins_, w, t.a.data(), t.b.data(), t.first.data(), t.last.data(), t.scale.data());
+  double* r = row_.data();
+  Totals totals(r, nb_, flat_weight_);
   for (std::size_t k = 0; k < n; ++k) {
-    const double z[6] = {t.z[0][k], t.z[1][k], t.z[2][k], t.z[3][k], t.z[4][k], t.z[5][k]};
-    const double range[2] = {t.first[k], t.last[k]};
-    if (bin_stretch(bins_, row_.data(), t.a[k], t.b[k], t.open[k] != 0.0, range, t.scale[k], z, w,
-                    f[k]))
-      flat_weight_ += w;
+    if (t.open[k] != 0.0) {
+      const double z[6] = {t.z[0][k], t.z[1][k], t.z[2][k], t.z[3][k], t.z[4][k], t.z[5][k]};
+      totals.add(z, w, f[k], 1.0);
+      continue;
+    }
+    // An empty stretch is a point (bin_stretch): its bin as first = last for the shares.
+    const Orders o = orders_of(exp2i_of_arc(bins_.fold(t.a[k]), bins_.alpha()));
+    const std::size_t bin = bins_.bin_of_arc(t.a[k]);
+    const bool flat = bins_.is_flat(bin);
+    t.first[k] = t.last[k] = double(bin);
+    if (!flat) {  // disks: off the flat side, where share_stretches does not add
+      r[bin] += w;
+      r[nb_ + bin] += w * f[k];
+    }
+    const double z[6] = {o[0].real(), o[0].imag(), o[1].real(),
+                         o[1].imag(), o[2].real(), o[2].imag()};
+    totals.add(z, w, f[k], flat ? 1.0 : 0.0);
   }
+  totals.store(r, nb_, flat_weight_);
+  share_stretches(bins_, r, r + nb_, n, t.a.data(), t.b.data(), t.open.data(), t.first.data(),
+                  t.last.data(), t.scale.data(), f, w);
 }
 
 double LocationSample::weight() const {

@@ -93,28 +93,43 @@ void ContactMeasurement::observe(const Configuration& c, const std::vector<std::
 
 void ContactMeasurement::update(const Configuration& c, long long sample) {
   // Each end goes to the sample of contacts among non-rattlers or to that of the others; the
-  // histogram of all contacts takes both.
-  // Points are added as they come, side-to-side stretches collected and added together (their
-  // means over the stretch are computed for all at once).
+  // histogram of all contacts takes both. Points and side-to-side stretches are collected and
+  // added together (their bins and means are computed for all at once), points first.
   kept_.clear();
   rattled_.clear();
-  for (Stretches& st : stretches_) st.lo.clear(), st.hi.clear(), st.f.clear();
+  const std::size_t ends = 2 * sample_.contacts.size();
+  for (Stretches& st : stretches_) {
+    st.n = 0;
+    for (std::vector<double>* v : {&st.lo, &st.hi, &st.f})
+      if (v->size() < ends) v->resize(ends);
+  }
+  for (Points& pt : points_) {
+    pt.n = 0;
+    for (std::vector<double>* v : {&pt.arc, &pt.sa, &pt.sb, &pt.f})
+      if (v->size() < ends) v->resize(ends);
+  }
   for (const ContactRecord& r : sample_.contacts) {
-    const bool kept = !sample_.rattler[std::size_t(r.i)] && !sample_.rattler[std::size_t(r.j)];
+    const int to = !sample_.rattler[std::size_t(r.i)] && !sample_.rattler[std::size_t(r.j)] ? 0 : 1;
     if (r.type == ContactType::SideToSide) {
-      Stretches& st = stretches_[kept ? 0 : 1];
-      for (const ContactEnd* e : {&r.at_i, &r.at_j})
-        st.lo.push_back(e->arc_lo), st.hi.push_back(e->arc_hi), st.f.push_back(r.force);
+      Stretches& st = stretches_[to];
+      for (const ContactEnd* e : {&r.at_i, &r.at_j}) {
+        st.lo[st.n] = e->arc_lo, st.hi[st.n] = e->arc_hi, st.f[st.n] = r.force;
+        ++st.n;
+      }
     } else {
-      LocationSample& into = kept ? kept_ : rattled_;
-      into.add_point(r.at_i.arc, r.at_i.e2(), 1.0, r.force);
-      into.add_point(r.at_j.arc, r.at_j.e2(), 1.0, r.force);
+      Points& pt = points_[to];
+      for (const ContactEnd* e : {&r.at_i, &r.at_j}) {
+        pt.arc[pt.n] = e->arc, pt.sa[pt.n] = e->sa, pt.sb[pt.n] = e->sb, pt.f[pt.n] = r.force;
+        ++pt.n;
+      }
     }
   }
   for (int k = 0; k < 2; ++k) {
+    LocationSample& into = k == 0 ? kept_ : rattled_;
+    const Points& pt = points_[k];
+    into.add_points(pt.n, pt.arc.data(), pt.sa.data(), pt.sb.data(), pt.f.data(), 1.0);
     const Stretches& st = stretches_[k];
-    (k == 0 ? kept_ : rattled_)
-        .add_stretches(st.lo.size(), st.lo.data(), st.hi.data(), st.f.data(), 1.0);
+    into.add_stretches(st.n, st.lo.data(), st.hi.data(), st.f.data(), 1.0);
   }
   loc_all_.add_sample(sample, kept_, &rattled_);
   loc_kept_.add_sample(sample, kept_);

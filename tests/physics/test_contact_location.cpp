@@ -11,6 +11,7 @@
 #include "sphero/core/error.hpp"
 #include "sphero/geometry/shape.hpp"
 #include "sphero/geometry/spine_geometry.hpp"
+#include "sphero/measure/contact_analysis.hpp"
 #include "sphero/measure/contact_location.hpp"
 #include "sphero/measure/contact_measurement.hpp"
 
@@ -255,22 +256,73 @@ TEST(ContactLocation, StretchMeanOfExp2iVarthetaMatchesTheClosedFormInLongDouble
   EXPECT_LT(worst, 2e-14);
 }
 
+// Several binnings (one group of bins or several, disks), a weight other than 1, and a row that
+// holds points already (the stretches' sums start from them).
 TEST(ContactLocation, StretchesAddedTogetherGiveTheBitsOfStretchesAddedOneByOne) {
-  const LocationBins bins(2.0, 5, 7);
-  LocationSample together(bins), one_by_one(bins);
-  test::Rng rng(43);
-  const auto u = [&] { return rng.uniform(-0.5, 4.5); };  // beyond the flat side [pi/2, pi/2 + 4]
-  std::vector<double> lo, hi, f;
-  for (int k = 0; k < 500; ++k) {
-    const double a = bins.flat_begin() + u();
-    const double b = k % 7 == 0 ? a : bins.flat_begin() + u();  // points, reversed stretches
-    lo.push_back(a), hi.push_back(b), f.push_back(0.5 + u());
-    one_by_one.add_stretch(a, b, 1.0, f.back());
+  struct Binning {
+    double alpha;
+    int cap, flat;
+  };
+  for (const Binning& g :
+       {Binning{2.0, 5, 7}, Binning{4.0, 45, 30}, Binning{0.7, 3, 70}, Binning{0.0, 4, 3}}) {
+    for (const double w : {1.0, 0.37}) {
+      const LocationBins bins(g.alpha, g.cap, g.flat);
+      LocationSample together(bins), one_by_one(bins);
+      test::Rng rng(43);
+      const double span = 2 * g.alpha + 1;  // beyond the flat side on both ends
+      const auto u = [&] { return rng.uniform(-0.5, span - 0.5); };
+      for (int k = 0; k < 50; ++k) {
+        const double at = rng.uniform(0, bins.half_perimeter());
+        for (LocationSample* s : {&together, &one_by_one}) s->add_point(at, {0.6, 0.8}, w, 1.5);
+      }
+      std::vector<double> lo, hi, f;
+      for (int k = 0; k < 500; ++k) {
+        const double a = bins.flat_begin() + u();
+        const double b = k % 7 == 0 ? a : bins.flat_begin() + u();  // points, reversed stretches
+        lo.push_back(a), hi.push_back(b), f.push_back(0.5 + u());
+        one_by_one.add_stretch(a, b, w, f.back());
+      }
+      together.add_stretches(lo.size(), lo.data(), hi.data(), f.data(), w);
+      EXPECT_TRUE(test::same_bits(together.row(), one_by_one.row())) << g.alpha << " " << w;
+      EXPECT_EQ(together.flat_weight(), one_by_one.flat_weight());
+      if (g.alpha > 0) {
+        EXPECT_GT(together.flat_weight(), 500 * w);
+      }
+    }
   }
-  together.add_stretches(lo.size(), lo.data(), hi.data(), f.data(), 1.0);
-  EXPECT_TRUE(test::same_bits(together.row(), one_by_one.row()));
-  EXPECT_EQ(together.flat_weight(), one_by_one.flat_weight());
-  EXPECT_EQ(together.flat_weight(), 500.0);
+}
+
+// Points on every part of the surface, at the parts' ends, folded from outside [0, H), against
+// add_point one by one with exp(2 i vartheta) from the same surface vectors.
+TEST(ContactLocation, PointsAddedTogetherGiveTheBitsOfPointsAddedOneByOne) {
+  for (const double alpha : {0.0, 0.25, 4.0}) {
+    const LocationBins bins(alpha, 45, 30);
+    const double H = bins.half_perimeter();
+    for (const double w : {1.0, 0.37}) {
+      LocationSample together(bins), one_by_one(bins);
+      test::Rng rng(44);
+      std::vector<double> arc, sa, sb, f;
+      // -1e-300 folds to H, which is 0 again.
+      for (const double at : {0.0, -0.0, bins.flat_begin(), bins.flat_end(), H, -H, 2 * H, -1e-300,
+                              std::nextafter(H, 0.0)})
+        arc.push_back(at);
+      for (int k = 0; k < 2000; ++k) arc.push_back(rng.uniform(-H, 2 * H));
+      for (std::size_t k = 0; k < arc.size(); ++k) {
+        const double t = rng.uniform(0, 2 * kPi);
+        sa.push_back(rng.uniform(0.5, 5) * std::cos(t)), sb.push_back(std::sin(t));
+        f.push_back(rng.uniform(0.1, 3));
+        ContactEnd e;
+        e.sa = sa.back(), e.sb = sb.back();
+        one_by_one.add_point(arc[k], e.e2(), w, f.back());
+      }
+      together.add_points(arc.size(), arc.data(), sa.data(), sb.data(), f.data(), w);
+      EXPECT_TRUE(test::same_bits(together.row(), one_by_one.row())) << alpha << " " << w;
+      EXPECT_EQ(together.flat_weight(), one_by_one.flat_weight());
+      if (alpha > 0) {
+        EXPECT_GT(together.flat_weight(), 0.0);
+      }
+    }
+  }
 }
 
 // Random stretches, reversed ones and ones reaching past the flat side included, against shares

@@ -143,6 +143,11 @@ class LocationSample {
   // A contact at arc coordinate lambda with weight w and force magnitude f (units: k_e / length),
   // e2 = exp(2 i vartheta) of the point (from its surface vector: no trig).
   void add_point(double lambda, std::complex<double> e2, double w, double f);
+  // n point contacts in order (add_point one by one): arc coordinate lambda[k], the point's
+  // surface vector (sa[k], sb[k]) in the particle frame (e2 = ContactEnd::e2 of it), force f[k],
+  // weight w each.
+  void add_points(std::size_t n, const double* lambda, const double* sa, const double* sb,
+                  const double* f, double w);
   // A side-to-side contact: weight w spread uniformly per unit length over [lambda_lo, lambda_hi]
   // on the flat side (clamped to it); its exp(i m vartheta) is the exact mean over the stretch.
   void add_stretch(double lambda_lo, double lambda_hi, double w, double f);
@@ -168,6 +173,12 @@ class LocationSample {
     std::vector<double> a, b, open, first, last, scale;
     std::array<std::vector<double>, 6> z;
   } stretch_scratch_;
+  // Scratch of add_points: the bins, whether flat, the six parts of exp(i m vartheta).
+  struct PointScratch {
+    std::vector<std::int32_t> bin;
+    std::vector<double> flat;
+    std::array<std::vector<double>, 6> z;
+  } point_scratch_;
 };
 
 // Accumulates contact locations over samples: per sample, add_sample (one LocationSample, or the

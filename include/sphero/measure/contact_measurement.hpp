@@ -97,10 +97,18 @@ class ContactMeasurement {
   ContactLocationHistogram loc_all_, loc_kept_;
   OrientationHistogram orient_;
   LocationSample kept_, rattled_;  // this sample's contacts among non-rattlers, and the others
+  // Scratch of update, kept and others: the ends of side-to-side contacts (stretches) and of the
+  // others (points), the first n of arrays that only grow.
   struct Stretches {
     std::vector<double> lo, hi, f;
+    std::size_t n = 0;
   };
-  std::array<Stretches, 2> stretches_;  // scratch of update: side-to-side ends, kept and others
+  struct Points {
+    std::vector<double> arc, sa, sb, f;
+    std::size_t n = 0;
+  };
+  std::array<Stretches, 2> stretches_;
+  std::array<Points, 2> points_;
   ContactSample sample_;
   Totals totals_;
   std::vector<double> values_;
