@@ -247,21 +247,9 @@ void find_rattlers(ContactSample& s, int side_weight) {
   const std::size_t n = s.num_particles, nc = s.contacts.size();
   ContactSample::RattlerScratch& w = s.scratch;
   std::vector<int>&count = w.count, &upper = w.upper, &lower = w.lower;
-  std::vector<std::uint32_t>&start = w.start, &adj = w.adj, &fill = w.fill;
   count.assign(n, 0);
   upper.assign(n, 0);
   lower.assign(n, 0);
-  start.assign(n + 1, 0);
-  // Sums in locals: a member would be stored and reloaded at every contact (the stores may alias).
-  double all = 0;
-  for (const ContactRecord& r : s.contacts) {
-    ++start[std::size_t(r.i) + 1], ++start[std::size_t(r.j) + 1];
-    all += r.z_weight();
-  }
-  s.weighted_contacts_all = all;
-  for (std::size_t p = 0; p < n; ++p) start[p + 1] += start[p];
-  adj.resize(2 * nc);
-  fill.assign(start.begin(), start.end() - 1);
   const auto weight = [&](const ContactRecord& r) {
     return r.type == ContactType::SideToSide ? side_weight : 1;
   };
@@ -271,26 +259,48 @@ void find_rattlers(ContactSample& s, int side_weight) {
     upper[p] += sign * int(e.flat_side > 0);
     lower[p] += sign * int(e.flat_side < 0);
   };
-  for (std::size_t k = 0; k < nc; ++k) {
-    const ContactRecord& r = s.contacts[k];
+  // Sums in locals: a member would be stored and reloaded at every contact (the stores may alias).
+  double all = 0;
+  for (const ContactRecord& r : s.contacts) {
     const std::size_t i = std::size_t(r.i), j = std::size_t(r.j);
-    adj[fill[i]++] = std::uint32_t(k);
-    adj[fill[j]++] = std::uint32_t(k);
     count[i] += weight(r);
     count[j] += weight(r);
     tally(i, r.at_i, 1);
     tally(j, r.at_j, 1);
+    all += r.z_weight();
   }
+  s.weighted_contacts_all = all;
   const auto is_rattler = [&](std::size_t p) {
     return count[p] < 3 && !(upper[p] > 0 && lower[p] > 0);
   };
 
   s.removal_round.assign(n, 0);
+  s.rattler.assign(n, 0);
   std::vector<std::uint32_t>&current = w.current, &next = w.next;
   current.clear();
   next.clear();
   for (std::size_t p = 0; p < n; ++p)
     if (is_rattler(p)) s.removal_round[p] = 1, current.push_back(std::uint32_t(p));
+  s.rounds = 0;
+  s.num_rattlers = 0;
+  // No rattler (dense packings, most samples): every contact is kept, and the same integers sum
+  // to the same value.
+  s.weighted_contacts_kept = all;
+  if (current.empty()) return;
+
+  // Each particle's contacts (CSR) for the rounds.
+  std::vector<std::uint32_t>&start = w.start, &adj = w.adj, &fill = w.fill;
+  start.assign(n + 1, 0);
+  for (const ContactRecord& r : s.contacts)
+    ++start[std::size_t(r.i) + 1], ++start[std::size_t(r.j) + 1];
+  for (std::size_t p = 0; p < n; ++p) start[p + 1] += start[p];
+  adj.resize(2 * nc);
+  fill.assign(start.begin(), start.end() - 1);
+  for (std::size_t k = 0; k < nc; ++k) {
+    const ContactRecord& r = s.contacts[k];
+    adj[fill[std::size_t(r.i)]++] = std::uint32_t(k);
+    adj[fill[std::size_t(r.j)]++] = std::uint32_t(k);
+  }
   int round = 0;
   while (!current.empty()) {
     ++round;
@@ -309,7 +319,6 @@ void find_rattlers(ContactSample& s, int side_weight) {
     current.swap(next);
   }
   s.rounds = round;
-  s.rattler.assign(n, 0);
   std::size_t rattlers = 0;
   for (std::size_t p = 0; p < n; ++p) {
     s.rattler[p] = std::uint8_t(s.removal_round[p] != 0);

@@ -308,6 +308,89 @@ TEST(ContactAnalysis, RattlersDoNotDependOnParticleOrder) {
   }
 }
 
+// The rule of contact_analysis.hpp applied literally: every round recounts each remaining
+// particle's contacts among the remaining ones from scratch.
+struct RattlerRounds {
+  std::vector<int> round;  // 0: kept
+  int rounds = 0;
+  double kept_weight = 0;
+};
+RattlerRounds rattlers_by_recounting(const ContactSample& s, int side_weight) {
+  const std::size_t n = s.num_particles;
+  RattlerRounds out;
+  out.round.assign(n, 0);
+  for (int r = 1;; ++r) {
+    std::vector<int> count(n, 0), upper(n, 0), lower(n, 0);
+    for (const ContactRecord& c : s.contacts) {
+      if (out.round[std::size_t(c.i)] != 0 || out.round[std::size_t(c.j)] != 0) continue;
+      const int w = c.type == ContactType::SideToSide ? side_weight : 1;
+      for (const auto& [p, e] : {std::pair{c.i, c.at_i}, std::pair{c.j, c.at_j}}) {
+        count[std::size_t(p)] += w;
+        upper[std::size_t(p)] += e.flat_side > 0;
+        lower[std::size_t(p)] += e.flat_side < 0;
+      }
+    }
+    std::vector<std::size_t> going;
+    for (std::size_t p = 0; p < n; ++p)
+      if (out.round[p] == 0 && count[p] < 3 && !(upper[p] > 0 && lower[p] > 0)) going.push_back(p);
+    if (going.empty()) break;
+    for (const std::size_t p : going) out.round[p] = r;
+    out.rounds = r;
+  }
+  for (const ContactRecord& c : s.contacts)
+    if (out.round[std::size_t(c.i)] == 0 && out.round[std::size_t(c.j)] == 0)
+      out.kept_weight += c.z_weight();
+  return out;
+}
+
+// Random contact networks, from loose ones (long cascades) to dense ones (no rattler at all),
+// against the recount: labels, rounds, counts and Z without rattlers.
+TEST(ContactAnalysis, RattlerRoundsMatchARecountFromScratchOnRandomNetworks) {
+  std::mt19937_64 rng(2024);
+  int longest = 0, without = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const std::size_t n = 40 + std::size_t(rng() % 200);
+    const double degree = 1.0 + 0.15 * (trial % 40);  // contacts per particle
+    ContactSample s;
+    s.num_particles = n;
+    std::uniform_int_distribution<int> pick(0, int(n) - 1), side(-1, 1), type(0, 2);
+    if (trial % 10 == 9) {  // a ring to the next two: at least 4 contacts each, no rattler
+      for (std::size_t p = 0; p < n; ++p)
+        for (const std::size_t d : {1, 2}) {
+          ContactRecord c;
+          c.i = int(p), c.j = int((p + d) % n);
+          s.contacts.push_back(c);
+        }
+    }
+    for (std::size_t k = 0; k < std::size_t(degree * double(n) / 2); ++k) {
+      ContactRecord c;
+      c.i = pick(rng);
+      do c.j = pick(rng);
+      while (c.j == c.i);
+      c.type = ContactType(type(rng));
+      c.at_i.flat_side = side(rng), c.at_j.flat_side = side(rng);
+      s.contacts.push_back(c);
+    }
+    for (const int side_weight : {1, 2}) {
+      find_rattlers(s, side_weight);
+      const RattlerRounds ref = rattlers_by_recounting(s, side_weight);
+      std::size_t rattlers = 0;
+      for (std::size_t p = 0; p < n; ++p) {
+        EXPECT_EQ(s.removal_round[p], ref.round[p]) << trial << " particle " << p;
+        EXPECT_EQ(s.rattler[p], ref.round[p] != 0 ? 1 : 0);
+        rattlers += ref.round[p] != 0;
+      }
+      EXPECT_EQ(s.rounds, ref.rounds) << trial;
+      EXPECT_EQ(s.num_rattlers, rattlers);
+      EXPECT_EQ(s.weighted_contacts_kept, ref.kept_weight);
+      longest = std::max(longest, ref.rounds);
+      without += ref.rounds == 0;
+    }
+  }
+  EXPECT_GE(longest, 5);  // the networks reach long cascades
+  EXPECT_GE(without, 4);  // and ones with no rattler
+}
+
 // A periodic column of M horizontal rods, each overlapping the ones above and below side to side.
 std::vector<Body> rod_column(int M, double h, double L) {
   std::vector<Body> b;
