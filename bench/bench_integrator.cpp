@@ -3,10 +3,12 @@
 // the reference kernel on the same state (the speed-up is reported in the same run), the parts of
 // a step (the two force evaluations, the O(N) rest, list builds and reorders), and the cost of the
 // full measurement suite every 100 steps relative to the same steps without. Several N give the
-// N-scaling table (fewer steps at large N). With --blocking, instead: the time of
-// blocking_analysis on 10^6 correlated samples.
+// N-scaling table (fewer steps at large N). With --sample: the parts of one sample of the
+// measurement suite on a fixed state. With --blocking, instead: the time of blocking_analysis on
+// 10^6 correlated samples.
 //
-//   sphero-bench [--steps S] [--warmup W] [--N N,...] [--case alpha:phi ...] | --blocking | --help
+//   sphero-bench [--steps S] [--warmup W] [--N N,...] [--case alpha:phi ...] [--sample]
+//   sphero-bench --blocking | --help
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -22,7 +24,10 @@
 #include "sphero/dynamics/heun_integrator.hpp"
 #include "sphero/dynamics/initial_state.hpp"
 #include "sphero/geometry/particle_order.hpp"
+#include "sphero/measure/contact_analysis.hpp"
+#include "sphero/measure/orientation.hpp"
 #include "sphero/measure/sampler.hpp"
+#include "sphero/measure/stress.hpp"
 #include "sphero/stats/block_average.hpp"
 
 using namespace sphero;
@@ -43,6 +48,7 @@ double time_steps(HeunIntegrator& integ, long long steps, StepObserver* obs = nu
 
 constexpr char kUsage[] =
     "usage: sphero-bench [--steps S] [--warmup W] [--N N,...] [--case alpha:phi ...]\n"
+    "       sphero-bench [--warmup W] [--N N,...] [--case alpha:phi ...] --sample\n"
     "       sphero-bench --blocking\n"
     "\n"
     "Integrator (default): Heun steps per second and ns per particle-step for each N and case,\n"
@@ -64,6 +70,13 @@ constexpr char kUsage[] =
     "  --N N,...        particles, one or more (default 1024), e.g. 256,1024,4096,16384,65536\n"
     "  --case alpha:phi a case to run, repeatable (default 0:0.84 0.01:0.845 1:0.88 4:0.905)\n"
     "\n"
+    "  --sample         instead of the steps: the parts of one sample of the measurement suite\n"
+    "                   on the state after the warm-up, in us (median of 201 calls each, warm):\n"
+    "                   the whole sample (Sampler::observe), its contact measurement, the contact\n"
+    "                   analysis in it (with the rattlers), the rattlers alone, the histograms\n"
+    "                   (the measurement less the analysis: contact locations, orientations and\n"
+    "                   the series' values), the orientation histogram alone and the stress;\n"
+    "                   with the state's contacts per particle and rattler rounds\n"
     "  --blocking       only time blocking_analysis (the error of a run's series) on 10^6\n"
     "                   samples of a unit-variance AR(1) series with rho = 0.9: best and median\n"
     "                   wall-clock ms of 21 calls\n"
@@ -235,21 +248,86 @@ void run_case(const Case& c, std::size_t N, long long steps, long long warmup) {
   std::fflush(stdout);
 }
 
+// The configuration, lists, forces and rates of one sampled step.
+struct SampledStep : StepObserver {
+  Configuration c;
+  NearList near;
+  ForceResult f;
+  Rates r;
+  void observe(const Configuration& cc, const NeighborList&, const NearList* nl,
+               const ForceResult& ff, const Rates& rr, double, long long) override {
+    c = cc, f = ff, r = rr;
+    if (nl) near = *nl;
+  }
+};
+
+// Median wall-clock microseconds of 201 calls of fn.
+template <class F>
+double median_us(F&& fn) {
+  std::vector<double> t;
+  for (int k = 0; k < 201; ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    fn();
+    t.push_back(
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return median(t);
+}
+
+// --sample: the parts of one sample on the state after the warm-up.
+void sample_case(const Case& c, std::size_t N, long long warmup) {
+  IntegratorParams ip;
+  ip.gdot = 1e-4;
+  HeunIntegrator integ(ip, start_of(c, N));
+  for (long long s = 0; s < warmup; ++s) integ.step();
+  SampledStep st;
+  integ.step(&st);
+  const std::vector<std::int32_t>& first =
+      st.near.valid ? st.near.first : integ.neighbor_list().first();
+  const std::vector<std::int32_t>& second =
+      st.near.valid ? st.near.second : integ.neighbor_list().second();
+  const ContactMeasurementOptions opts;
+  long long k1 = 0, k2 = 0, k3 = 0;
+  Sampler sampler(integ.mobility(), ip.gdot, c.alpha, opts);
+  const double whole = median_us([&] {
+    sampler.observe(st.c, integ.neighbor_list(), st.near.valid ? &st.near : nullptr, st.f, st.r,
+                    0.0, k1++);
+  });
+  ContactMeasurement cm(c.alpha, opts);
+  const double measurement = median_us([&] { cm.observe(st.c, first, second, k2++); });
+  ContactSample cs;
+  const double analysis = median_us([&] { analyze_contacts(st.c, first, second, {}, cs); });
+  const double rattlers =
+      median_us([&] { find_rattlers(cs, ContactAnalysisOptions{}.side_weight); });
+  OrientationHistogram orient(opts.theta_bins, opts.block_samples);
+  const double orientation = median_us([&] { orient.add_sample(k3++, st.c); });
+  volatile double sink = 0;
+  const double stress =
+      median_us([&] { sink = sample_stress(st.c, st.f, st.r, integ.mobility(), ip.gdot).el.xy; });
+  (void)sink;
+  std::printf("%6.3g %6.3f %6zu %10.2f %6d %8.1f %8.1f %8.1f %8.1f %10.1f %8.1f %7.1f\n", c.alpha,
+              c.phi, N, double(cs.contacts.size()) / double(N), cs.rounds, whole, measurement,
+              analysis, rattlers, measurement - analysis, orientation, stress);
+  std::fflush(stdout);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   long long steps = 20000, warmup = 5000;
   std::vector<std::size_t> sizes = {1024};
   std::vector<Case> cases;
-  bool blocking = false;
+  bool blocking = false, sample = false;
   for (int a = 1; a < argc; ++a) {
     const std::string k = argv[a];
     if (k == "--help" || k == "-h") {
       std::fputs(kUsage, stdout);
       return 0;
-    } else if (k == "--blocking")
+    } else if (k == "--blocking") {
       blocking = true;
-    else if ((k == "--steps" || k == "--warmup") && a + 1 < argc) {
+    } else if (k == "--sample") {
+      sample = true;
+    } else if ((k == "--steps" || k == "--warmup") && a + 1 < argc) {
       const char* text = argv[++a];
       char* end = nullptr;
       const long long v = std::strtoll(text, &end, 10);
@@ -283,6 +361,18 @@ int main(int argc, char** argv) {
   if (blocking) return bench_blocking();
   if (cases.empty()) cases = {{0.0, 0.84}, {0.01, 0.845}, {1.0, 0.88}, {4.0, 0.905}};
 
+  if (sample) {
+    std::printf(
+        "# one sample of the measurement suite after %lld warm-up steps (dt = 0.02, gdot = "
+        "1e-4), us: median of 201 calls each\n",
+        warmup);
+    std::printf("%6s %6s %6s %10s %6s %8s %8s %8s %8s %10s %8s %7s\n", "alpha", "phi", "N",
+                "contacts/N", "rounds", "sample", "contacts", "analysis", "rattlers", "histograms",
+                "orient", "stress");
+    for (const std::size_t N : sizes)
+      for (const Case& c : cases) sample_case(c, N, warmup);
+    return 0;
+  }
   std::printf(
       "# dt = 0.02, gdot = 1e-4; %lld timed steps at N <= 1024, scaled by 1024/N above (at "
       "least 200), after %lld warm-up steps\n"
