@@ -247,9 +247,11 @@ void find_rattlers(ContactSample& s, int side_weight) {
   const std::size_t n = s.num_particles, nc = s.contacts.size();
   ContactSample::RattlerScratch& w = s.scratch;
   std::vector<int>&count = w.count, &upper = w.upper, &lower = w.lower;
+  std::vector<std::uint32_t>&start = w.start, &adj = w.adj, &fill = w.fill;
   count.assign(n, 0);
   upper.assign(n, 0);
   lower.assign(n, 0);
+  start.assign(n + 1, 0);
   const auto weight = [&](const ContactRecord& r) {
     return r.type == ContactType::SideToSide ? side_weight : 1;
   };
@@ -263,6 +265,7 @@ void find_rattlers(ContactSample& s, int side_weight) {
   double all = 0;
   for (const ContactRecord& r : s.contacts) {
     const std::size_t i = std::size_t(r.i), j = std::size_t(r.j);
+    ++start[i + 1], ++start[j + 1];
     count[i] += weight(r);
     count[j] += weight(r);
     tally(i, r.at_i, 1);
@@ -289,10 +292,6 @@ void find_rattlers(ContactSample& s, int side_weight) {
   if (current.empty()) return;
 
   // Each particle's contacts (CSR) for the rounds.
-  std::vector<std::uint32_t>&start = w.start, &adj = w.adj, &fill = w.fill;
-  start.assign(n + 1, 0);
-  for (const ContactRecord& r : s.contacts)
-    ++start[std::size_t(r.i) + 1], ++start[std::size_t(r.j) + 1];
   for (std::size_t p = 0; p < n; ++p) start[p + 1] += start[p];
   adj.resize(2 * nc);
   fill.assign(start.begin(), start.end() - 1);
