@@ -76,7 +76,10 @@ constexpr char kUsage[] =
     "                   analysis in it (with the rattlers), the rattlers alone, the histograms\n"
     "                   (the measurement less the analysis: contact locations, orientations and\n"
     "                   the series' values), the orientation histogram alone and the stress;\n"
-    "                   with the state's contacts per particle and rattler rounds\n"
+    "                   with the state's contacts per particle and rattler rounds. Then as in\n"
+    "                   a run (in run): a sampled step right after 94 plain steps less a plain\n"
+    "                   step there, medians of 60 in turns, and that over 100 plain steps\n"
+    "                   (run/100): the measurement suite's cost every 100 steps\n"
     "  --blocking       only time blocking_analysis (the error of a run's series) on 10^6\n"
     "                   samples of a unit-variance AR(1) series with rho = 0.9: best and median\n"
     "                   wall-clock ms of 21 calls\n"
@@ -305,9 +308,27 @@ void sample_case(const Case& c, std::size_t N, long long warmup) {
   const double stress =
       median_us([&] { sink = sample_stress(st.c, st.f, st.r, integ.mobility(), ip.gdot).el.xy; });
   (void)sink;
-  std::printf("%6.3g %6.3f %6zu %10.2f %6d %8.1f %8.1f %8.1f %8.1f %10.1f %8.1f %7.1f\n", c.alpha,
-              c.phi, N, double(cs.contacts.size()) / double(N), cs.rounds, whole, measurement,
-              analysis, rattlers, measurement - analysis, orientation, stress);
+  // As in a run: a sampled step right after 94 plain steps (code and branch history cold, a new
+  // state each time) against a plain step there, in turns; the 5 steps after each let the
+  // caches settle. The difference of the medians of 60 each, and that over 100 plain steps.
+  std::vector<double> sampled, plain;
+  Sampler in_run(integ.mobility(), ip.gdot, c.alpha, opts);
+  for (int rep = 0; rep < 120; ++rep) {
+    for (int s = 0; s < 94; ++s) integ.step();
+    const bool with = rep % 2 == 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    integ.step(with ? &in_run : nullptr);
+    (with ? sampled : plain)
+        .push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0)
+                       .count());
+    for (int s = 0; s < 5; ++s) integ.step();
+  }
+  const double cold = median(sampled) - median(plain), step = median(plain);
+  std::printf(
+      "%6.3g %6.3f %6zu %10.2f %6d %8.1f %8.1f %8.1f %8.1f %10.1f %8.1f %7.1f %8.1f %+9.1f%%\n",
+      c.alpha, c.phi, N, double(cs.contacts.size()) / double(N), cs.rounds, whole, measurement,
+      analysis, rattlers, measurement - analysis, orientation, stress, cold,
+      100.0 * cold / (100.0 * step));
   std::fflush(stdout);
 }
 
@@ -364,11 +385,12 @@ int main(int argc, char** argv) {
   if (sample) {
     std::printf(
         "# one sample of the measurement suite after %lld warm-up steps (dt = 0.02, gdot = "
-        "1e-4), us: median of 201 calls each\n",
+        "1e-4), us: median of 201 calls each on that state; in run: the sampled step's extra "
+        "after 94 plain steps, median of 60\n",
         warmup);
-    std::printf("%6s %6s %6s %10s %6s %8s %8s %8s %8s %10s %8s %7s\n", "alpha", "phi", "N",
+    std::printf("%6s %6s %6s %10s %6s %8s %8s %8s %8s %10s %8s %7s %8s %10s\n", "alpha", "phi", "N",
                 "contacts/N", "rounds", "sample", "contacts", "analysis", "rattlers", "histograms",
-                "orient", "stress");
+                "orient", "stress", "in run", "run/100");
     for (const std::size_t N : sizes)
       for (const Case& c : cases) sample_case(c, N, warmup);
     return 0;
