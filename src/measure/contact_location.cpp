@@ -88,15 +88,15 @@ double next_down(double x) {
   return x;
 }
 
-// LocationBins::fold and bin_of_arc as selects (they vectorise; the same values). The bin and
-// whether it is a flat one come back as doubles (small integers, exact).
 // LocationBins::fold's general form, which gives the folded values too (fold's comment), but
-// for -0, folded to +0, which lands in the same bin.
+// for -0, folded to +0, which lands in the same bin. A loop over it vectorises.
 SPHERO_ALWAYS_INLINE double fold_lane(double lambda, double H) {
   const double g = lambda - H * std::floor(lambda / H);
   const double h = g >= H ? g - H : g;
   return h > 0 ? h : 0.0;
 }
+// LocationBins::bin_of_arc and is_flat as selects (a loop over them vectorises; the same
+// values). The bin and whether it is a flat one come back as doubles (small integers, exact).
 struct BinLane {
   double bin, flat;
 };
@@ -116,10 +116,10 @@ SPHERO_ALWAYS_INLINE BinLane bin_lane(double lambda, double H, double fb, double
 
 // The running sums of a row (W, F, Z_m, points) and the sample's flat weight in registers while a
 // batch of contacts is added in order: the additions of add_totals, one contact after another.
-struct Totals {
+struct RowTotals {
   double s[9];
   double flat;
-  Totals(const double* r, std::size_t nb, double flat_weight) : flat(flat_weight) {
+  RowTotals(const double* r, std::size_t nb, double flat_weight) : flat(flat_weight) {
     for (int q = 0; q < 9; ++q) s[q] = r[2 * nb + std::size_t(q)];
   }
   // on_flat: 1 or 0. Adding its zero leaves the flat sum as it is: that is never -0 (it starts
@@ -274,8 +274,8 @@ inline Lanes8 splat(double v) {
 // The flat bins' shares of n prepared stretches (open: the overlap of [a, b] with the bin times
 // scale, in bins first..last; empty: w in the bin first = last), into w_row and, times f, into
 // f_row: what share_over_bins and add_point_to add one stretch after another, bin by bin in the
-// same order, with 32 bins' sums held in registers over all stretches (carried through memory
-// from one stretch to the next at shifting offsets, every sum waited for the last store).
+// same order, with 32 bins' sums held in registers over all stretches. (Carried through memory
+// from one stretch to the next at shifting offsets, each sum had waited for the last store.)
 void share_stretches(const LocationBins& bins, double* w_row, double* f_row, std::size_t n,
                      const double* a, const double* b, const double* open, const double* first,
                      const double* last, const double* scale, const double* f, double w) {
@@ -425,7 +425,7 @@ void LocationSample::add_points(std::size_t n, const double* lambda, const doubl
   prepare_points(n, bins_, lambda, sa, sb, t.bin.data(), t.flat.data(), t.z[0].data(),
                  t.z[1].data(), t.z[2].data(), t.z[3].data(), t.z[4].data(), t.z[5].data());
   double* r = row_.data();
-  Totals totals(r, nb_, flat_weight_);
+  RowTotals totals(r, nb_, flat_weight_);
   for (std::size_t k = 0; k < n; ++k) {
     const std::size_t b = std::size_t(t.bin[k]);
     r[b] += w;
@@ -448,7 +448,7 @@ void LocationSample::add_stretches(std::size_t n, const double* lambda_lo, const
                     t.z[2].data(), t.z[3].data(), t.z[4].data(), t.z[5].data());
   stretch_bins(n, bins_, w, t.a.data(), t.b.data(), t.first.data(), t.last.data(), t.scale.data());
   double* r = row_.data();
-  Totals totals(r, nb_, flat_weight_);
+  RowTotals totals(r, nb_, flat_weight_);
   for (std::size_t k = 0; k < n; ++k) {
     if (t.open[k] != 0.0) {
       const double z[6] = {t.z[0][k], t.z[1][k], t.z[2][k], t.z[3][k], t.z[4][k], t.z[5][k]};
