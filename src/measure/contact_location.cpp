@@ -265,11 +265,9 @@ void prepare_points(std::size_t n, const LocationBins& bins, const double* __res
   }
 }
 
-// Eight doubles (one AVX-512 register; two or four elsewhere, with the same operations).
+// Eight doubles (one AVX-512 register; two or four elsewhere, with the same operations). No
+// function takes or returns one: without AVX-512 that changes the ABI, which GCC warns of.
 typedef double Lanes8 __attribute__((vector_size(64)));
-inline Lanes8 splat(double v) {
-  return Lanes8{v, v, v, v, v, v, v, v};
-}
 
 // The flat bins' shares of n prepared stretches (open: the overlap of [a, b] with the bin times
 // scale, in bins first..last; empty: w in the bin first = last), into w_row and, times f, into
@@ -282,7 +280,8 @@ void share_stretches(const LocationBins& bins, double* w_row, double* f_row, std
   constexpr std::size_t kGroups = 4, kWidth = 8 * kGroups;
   const std::size_t lo = std::size_t(bins.cap_bins()), hi = lo + std::size_t(bins.flat_bins());
   const double* e = bins.arc_edges().data();
-  const Lanes8 zero = splat(0.0), vw = splat(w);
+  // v - zero: v in every lane, bit for bit (x - +0 is x for every x, -0 and NaN included).
+  const Lanes8 zero = {0, 0, 0, 0, 0, 0, 0, 0}, vw = w - zero;
   for (std::size_t g = lo; g < hi; g += kWidth) {
     // Lanes past the flat side get bin index -1, which no stretch covers.
     Lanes8 bin[kGroups], el[kGroups], eh[kGroups], sw[kGroups], sf[kGroups];
@@ -295,8 +294,8 @@ void share_stretches(const LocationBins& bins, double* w_row, double* f_row, std
         sw[q][l] = in ? w_row[k] : 0.0, sf[q][l] = in ? f_row[k] : 0.0;
       }
     for (std::size_t s = 0; s < n; ++s) {
-      const Lanes8 va = splat(a[s]), vb = splat(b[s]), vs = splat(scale[s]), vf = splat(f[s]);
-      const Lanes8 v0 = splat(first[s]), v1 = splat(last[s]);
+      const Lanes8 va = a[s] - zero, vb = b[s] - zero, vs = scale[s] - zero, vf = f[s] - zero;
+      const Lanes8 v0 = first[s] - zero, v1 = last[s] - zero;
       const bool is_open = open[s] != 0.0;
       for (std::size_t q = 0; q < kGroups; ++q) {
         const Lanes8 top = vb < eh[q] ? vb : eh[q], bottom = va > el[q] ? va : el[q];
