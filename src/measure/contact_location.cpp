@@ -414,62 +414,77 @@ void LocationSample::add_stretch(double lambda_lo, double lambda_hi, double w, d
   if (add_stretch_to(bins_, row_.data(), lambda_lo, lambda_hi, w, f)) flat_weight_ += w;
 }
 
+// Points and stretches are prepared and added in chunks whose scratch stays in the L1 cache: a
+// sample comes many steps after the last, and scratch sized for all of it (some 300 KB at
+// N = 1024) was cold each time.
+constexpr std::size_t kChunk = 256;
+
 void LocationSample::add_points(std::size_t n, const double* lambda, const double* sa,
                                 const double* sb, const double* f, double w) {
-  // The maths for all first (prepare_points), then the sums in order: the bits of add_point one
-  // by one.
+  // The maths for a chunk first (prepare_points), then its sums in order: the bits of add_point
+  // one by one.
   PointScratch& t = point_scratch_;
-  t.bin.resize(n), t.flat.resize(n);
-  for (std::vector<double>& v : t.z) v.resize(n);
-  prepare_points(n, bins_, lambda, sa, sb, t.bin.data(), t.flat.data(), t.z[0].data(),
-                 t.z[1].data(), t.z[2].data(), t.z[3].data(), t.z[4].data(), t.z[5].data());
+  t.bin.resize(kChunk), t.flat.resize(kChunk);
+  for (std::vector<double>& v : t.z) v.resize(kChunk);
   double* r = row_.data();
   RowTotals totals(r, nb_, flat_weight_);
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::size_t b = std::size_t(t.bin[k]);
-    r[b] += w;
-    r[nb_ + b] += w * f[k];
-    const double z[6] = {t.z[0][k], t.z[1][k], t.z[2][k], t.z[3][k], t.z[4][k], t.z[5][k]};
-    totals.add(z, w, f[k], t.flat[k]);
+  for (std::size_t c = 0; c < n; c += kChunk) {
+    const std::size_t m = std::min(kChunk, n - c);
+    prepare_points(m, bins_, lambda + c, sa + c, sb + c, t.bin.data(), t.flat.data(), t.z[0].data(),
+                   t.z[1].data(), t.z[2].data(), t.z[3].data(), t.z[4].data(), t.z[5].data());
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::size_t b = std::size_t(t.bin[k]);
+      r[b] += w;
+      r[nb_ + b] += w * f[c + k];
+      const double z[6] = {t.z[0][k], t.z[1][k], t.z[2][k], t.z[3][k], t.z[4][k], t.z[5][k]};
+      totals.add(z, w, f[c + k], t.flat[k]);
+    }
   }
   totals.store(r, nb_, flat_weight_);
 }
 
 void LocationSample::add_stretches(std::size_t n, const double* lambda_lo, const double* lambda_hi,
                                    const double* f, double w) {
-  // The maths for all first (prepare_stretches), then the totals in order and the bins' shares
-  // bin by bin in order (share_stretches): the bits of add_stretch one by one (bin_stretch).
+  // For a chunk the maths first (prepare_stretches), then the totals in order and the bins'
+  // shares bin by bin in order (share_stretches): the bits of add_stretch one by one
+  // (bin_stretch).
   StretchScratch& t = stretch_scratch_;
-  for (std::vector<double>* v : {&t.a, &t.b, &t.open, &t.first, &t.last, &t.scale}) v->resize(n);
-  for (std::vector<double>& v : t.z) v.resize(n);
-  prepare_stretches(n, bins_.flat_begin(), bins_.flat_end(), bins_.alpha(), lambda_lo, lambda_hi,
-                    t.a.data(), t.b.data(), t.open.data(), t.z[0].data(), t.z[1].data(),
-                    t.z[2].data(), t.z[3].data(), t.z[4].data(), t.z[5].data());
-  stretch_bins(n, bins_, w, t.a.data(), t.b.data(), t.first.data(), t.last.data(), t.scale.data());
+  for (std::vector<double>* v : {&t.a, &t.b, &t.open, &t.first, &t.last, &t.scale})
+    v->resize(kChunk);
+  for (std::vector<double>& v : t.z) v.resize(kChunk);
   double* r = row_.data();
   RowTotals totals(r, nb_, flat_weight_);
-  for (std::size_t k = 0; k < n; ++k) {
-    if (t.open[k] != 0.0) {
-      const double z[6] = {t.z[0][k], t.z[1][k], t.z[2][k], t.z[3][k], t.z[4][k], t.z[5][k]};
-      totals.add(z, w, f[k], 1.0);
-      continue;
+  for (std::size_t c = 0; c < n; c += kChunk) {
+    const std::size_t m = std::min(kChunk, n - c);
+    const double* fc = f + c;
+    prepare_stretches(m, bins_.flat_begin(), bins_.flat_end(), bins_.alpha(), lambda_lo + c,
+                      lambda_hi + c, t.a.data(), t.b.data(), t.open.data(), t.z[0].data(),
+                      t.z[1].data(), t.z[2].data(), t.z[3].data(), t.z[4].data(), t.z[5].data());
+    stretch_bins(m, bins_, w, t.a.data(), t.b.data(), t.first.data(), t.last.data(),
+                 t.scale.data());
+    for (std::size_t k = 0; k < m; ++k) {
+      if (t.open[k] != 0.0) {
+        const double z[6] = {t.z[0][k], t.z[1][k], t.z[2][k], t.z[3][k], t.z[4][k], t.z[5][k]};
+        totals.add(z, w, fc[k], 1.0);
+        continue;
+      }
+      // An empty stretch is a point (bin_stretch): its bin as first = last for the shares.
+      const Orders o = orders_of(exp2i_of_arc(bins_.fold(t.a[k]), bins_.alpha()));
+      const std::size_t bin = bins_.bin_of_arc(t.a[k]);
+      const bool flat = bins_.is_flat(bin);
+      t.first[k] = t.last[k] = double(bin);
+      if (!flat) {  // disks: off the flat side, where share_stretches does not add
+        r[bin] += w;
+        r[nb_ + bin] += w * fc[k];
+      }
+      const double z[6] = {o[0].real(), o[0].imag(), o[1].real(),
+                           o[1].imag(), o[2].real(), o[2].imag()};
+      totals.add(z, w, fc[k], flat ? 1.0 : 0.0);
     }
-    // An empty stretch is a point (bin_stretch): its bin as first = last for the shares.
-    const Orders o = orders_of(exp2i_of_arc(bins_.fold(t.a[k]), bins_.alpha()));
-    const std::size_t bin = bins_.bin_of_arc(t.a[k]);
-    const bool flat = bins_.is_flat(bin);
-    t.first[k] = t.last[k] = double(bin);
-    if (!flat) {  // disks: off the flat side, where share_stretches does not add
-      r[bin] += w;
-      r[nb_ + bin] += w * f[k];
-    }
-    const double z[6] = {o[0].real(), o[0].imag(), o[1].real(),
-                         o[1].imag(), o[2].real(), o[2].imag()};
-    totals.add(z, w, f[k], flat ? 1.0 : 0.0);
+    share_stretches(bins_, r, r + nb_, m, t.a.data(), t.b.data(), t.open.data(), t.first.data(),
+                    t.last.data(), t.scale.data(), fc, w);
   }
   totals.store(r, nb_, flat_weight_);
-  share_stretches(bins_, r, r + nb_, n, t.a.data(), t.b.data(), t.open.data(), t.first.data(),
-                  t.last.data(), t.scale.data(), f, w);
 }
 
 double LocationSample::weight() const {

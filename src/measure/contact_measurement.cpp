@@ -97,6 +97,9 @@ void ContactMeasurement::update(const Configuration& c, long long sample) {
   // added together (their bins and means are computed for all at once), points first.
   kept_.clear();
   rattled_.clear();
+  // Points go in batches of kBatch ends as they come (a batch's arrays stay in cache); stretches
+  // are collected and added after all points, in arrays that only grow.
+  constexpr std::size_t kBatch = 256;
   const std::size_t ends = 2 * sample_.contacts.size();
   for (Stretches& st : stretches_) {
     st.n = 0;
@@ -105,19 +108,25 @@ void ContactMeasurement::update(const Configuration& c, long long sample) {
   }
   for (Points& pt : points_) {
     pt.n = 0;
-    for (std::vector<double>* v : {&pt.arc, &pt.sa, &pt.sb, &pt.f})
-      if (v->size() < ends) v->resize(ends);
+    for (std::vector<double>* v : {&pt.arc, &pt.sa, &pt.sb, &pt.f}) v->resize(kBatch);
   }
+  const auto add_points = [this](int k) {
+    Points& pt = points_[std::size_t(k)];
+    (k == 0 ? kept_ : rattled_)
+        .add_points(pt.n, pt.arc.data(), pt.sa.data(), pt.sb.data(), pt.f.data(), 1.0);
+    pt.n = 0;
+  };
   for (const ContactRecord& r : sample_.contacts) {
     const int to = !sample_.rattler[std::size_t(r.i)] && !sample_.rattler[std::size_t(r.j)] ? 0 : 1;
     if (r.type == ContactType::SideToSide) {
-      Stretches& st = stretches_[to];
+      Stretches& st = stretches_[std::size_t(to)];
       for (const ContactEnd* e : {&r.at_i, &r.at_j}) {
         st.lo[st.n] = e->arc_lo, st.hi[st.n] = e->arc_hi, st.f[st.n] = r.force;
         ++st.n;
       }
     } else {
-      Points& pt = points_[to];
+      Points& pt = points_[std::size_t(to)];
+      if (pt.n + 2 > kBatch) add_points(to);
       for (const ContactEnd* e : {&r.at_i, &r.at_j}) {
         pt.arc[pt.n] = e->arc, pt.sa[pt.n] = e->sa, pt.sb[pt.n] = e->sb, pt.f[pt.n] = r.force;
         ++pt.n;
@@ -125,11 +134,9 @@ void ContactMeasurement::update(const Configuration& c, long long sample) {
     }
   }
   for (int k = 0; k < 2; ++k) {
-    LocationSample& into = k == 0 ? kept_ : rattled_;
-    const Points& pt = points_[k];
-    into.add_points(pt.n, pt.arc.data(), pt.sa.data(), pt.sb.data(), pt.f.data(), 1.0);
-    const Stretches& st = stretches_[k];
-    into.add_stretches(st.n, st.lo.data(), st.hi.data(), st.f.data(), 1.0);
+    add_points(k);
+    const Stretches& st = stretches_[std::size_t(k)];
+    (k == 0 ? kept_ : rattled_).add_stretches(st.n, st.lo.data(), st.hi.data(), st.f.data(), 1.0);
   }
   loc_all_.add_sample(sample, kept_, &rattled_);
   loc_kept_.add_sample(sample, kept_);

@@ -97,8 +97,8 @@ class ContactMeasurement {
   ContactLocationHistogram loc_all_, loc_kept_;
   OrientationHistogram orient_;
   LocationSample kept_, rattled_;  // this sample's contacts among non-rattlers, and the others
-  // Scratch of update, kept and others: the ends of side-to-side contacts (stretches) and of the
-  // others (points), the first n of arrays that only grow.
+  // Scratch of update, kept and others: the ends of side-to-side contacts (stretches; arrays that
+  // only grow) and of the others (points; a batch), the first n of each.
   struct Stretches {
     std::vector<double> lo, hi, f;
     std::size_t n = 0;
