@@ -328,7 +328,7 @@ void sample_case(const Case& c, std::size_t N, long long warmup) {
       "%6.3g %6.3f %6zu %10.2f %6d %8.1f %8.1f %8.1f %8.1f %10.1f %8.1f %7.1f %8.1f %+9.1f%%\n",
       c.alpha, c.phi, N, double(cs.contacts.size()) / double(N), cs.rounds, whole, measurement,
       analysis, rattlers, measurement - analysis, orientation, stress, cold,
-      100.0 * cold / (100.0 * step));
+      cold / step);  // per cent of 100 plain steps: 100 cold / (100 step)
   std::fflush(stdout);
 }
 

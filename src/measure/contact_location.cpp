@@ -88,32 +88,6 @@ double next_down(double x) {
   return x;
 }
 
-// LocationBins::fold's general form, which gives the folded values too (fold's comment), but
-// for -0, folded to +0, which lands in the same bin. A loop over it vectorises.
-SPHERO_ALWAYS_INLINE double fold_lane(double lambda, double H) {
-  const double g = lambda - H * std::floor(lambda / H);
-  const double h = g >= H ? g - H : g;
-  return h > 0 ? h : 0.0;
-}
-// LocationBins::bin_of_arc and is_flat as selects (a loop over them vectorises; the same
-// values). The bin and whether it is a flat one come back as doubles (small integers, exact).
-struct BinLane {
-  double bin, flat;
-};
-SPHERO_ALWAYS_INLINE BinLane bin_lane(double lambda, double H, double fb, double fe, double alpha,
-                                      double cap, double nf) {
-  const double l = fold_lane(lambda, H);
-  // The part as a number: 0 right cap, 1 flat side, 2 left cap (fb <= fe), and selects on one
-  // comparison of it (GCC 12 vectorises no select on a combination of two).
-  const double part = (l < fb ? 0.0 : 1.0) + (l < fe ? 0.0 : 1.0);
-  const bool flat = part == 1.0;
-  const double from = flat ? fb : 0.5 * part * fe;
-  const double length = flat ? 2 * alpha : kHalfPi;
-  const double base = flat ? cap : 0.5 * part * (cap + nf);
-  const double n = flat ? nf : cap;
-  return {base + lane::clamp(std::floor((l - from) / length * n), 0.0, n - 1), flat ? 1.0 : 0.0};
-}
-
 // The running sums of a row (W, F, Z_m, points) and the sample's flat weight in registers while a
 // batch of contacts is added in order: the additions of add_totals, one contact after another.
 struct RowTotals {
@@ -245,7 +219,7 @@ bool bin_stretch(const LocationBins& bins, double* r, double a, double b, bool o
 }
 
 // What a point contact needs before it is binned, for n points in a loop that vectorises: its bin
-// and whether that is a flat one (bin_lane), and exp(i m vartheta), m = 2, 4, 6, from its surface
+// and whether that is a flat one (arc_bin), and exp(i m vartheta), m = 2, 4, 6, from its surface
 // vector (sa, sb) as ContactEnd::e2 and orders_of compute them.
 void prepare_points(std::size_t n, const LocationBins& bins, const double* __restrict lambda,
                     const double* __restrict sa, const double* __restrict sb,
@@ -255,7 +229,7 @@ void prepare_points(std::size_t n, const LocationBins& bins, const double* __res
   const double H = bins.half_perimeter(), fb = bins.flat_begin(), fe = bins.flat_end();
   const double alpha = bins.alpha(), cap = bins.cap_bins(), nf = bins.flat_bins();
   for (std::size_t k = 0; k < n; ++k) {
-    const BinLane b = bin_lane(lambda[k], H, fb, fe, alpha, cap, nf);
+    const ArcBin b = arc_bin(lambda[k], H, fb, fe, alpha, cap, nf);
     bin[k] = std::int32_t(b.bin), flat[k] = b.flat;
     const double x = sa[k], y = sb[k], q = x * x + y * y;
     const double e2r = (x - y) * (x + y) / q, e2i = 2 * x * y / q;

@@ -47,6 +47,7 @@
 #include <vector>
 
 #include "sphero/core/array_map.hpp"
+#include "sphero/core/lane_math.hpp"
 #include "sphero/measure/block_rows.hpp"
 
 namespace sphero {
@@ -106,19 +107,34 @@ inline double LocationBins::fold(double lambda) const {
   return l > 0 ? l : 0.0;
 }
 
+// The bin of a point at arc coordinate lambda and whether it is a flat one, as doubles (small
+// integers, exact), for bins of half perimeter H, flat side [fb, fe], cap and flat bin counts;
+// lambda folded by fold's general form (which gives the folded values too; -0 becomes +0, in the
+// same bin). Selects on one comparison each, no branches: a sample's points fall on random parts
+// of the surface, and a loop over points vectorises (GCC 12 vectorises no select on the & of two
+// comparisons). bin_of_arc's form, and LocationSample::add_points'.
+struct ArcBin {
+  double bin, flat;
+};
+SPHERO_ALWAYS_INLINE ArcBin arc_bin(double lambda, double H, double fb, double fe, double alpha,
+                                    double cap, double nf) {
+  const double g = lambda - H * std::floor(lambda / H);
+  const double h = g >= H ? g - H : g;
+  const double l = h > 0 ? h : 0.0;
+  // The part as a number: 0 right cap, 1 flat side, 2 left cap (fb <= fe).
+  const double part = (l < fb ? 0.0 : 1.0) + (l < fe ? 0.0 : 1.0);
+  const bool flat = part == 1.0;
+  const double from = flat ? fb : 0.5 * part * fe;
+  const double length = flat ? 2 * alpha : fb;  // a cap spans pi/2 = fb
+  const double base = flat ? cap : 0.5 * part * (cap + nf);
+  const double n = flat ? nf : cap;
+  return {base + lane::clamp(std::floor((l - from) / length * n), 0.0, n - 1), flat ? 1.0 : 0.0};
+}
+
 inline std::size_t LocationBins::bin_of_arc(double lambda) const {
-  const double l = fold(lambda);
-  const auto index = [](double frac, int n) {
-    return std::size_t(std::clamp(int(std::floor(frac * n)), 0, n - 1));
-  };
-  // The part of the surface by selects, not branches (a sample's points fall on random parts).
-  const bool right = l < flat_begin(), flat = !right & (l < flat_end());
-  const double from = right ? 0.0 : flat ? flat_begin() : flat_end();
-  const double length = flat ? 2 * alpha_ : pi_half_;
-  const std::size_t base = right  ? 0
-                           : flat ? std::size_t(cap_bins_)
-                                  : std::size_t(cap_bins_ + flat_bins_);
-  return base + index((l - from) / length, flat ? flat_bins_ : cap_bins_);
+  return std::size_t(
+      arc_bin(lambda, half_perimeter(), flat_begin(), flat_end(), alpha_, cap_bins_, flat_bins_)
+          .bin);
 }
 
 struct LocationResult {
