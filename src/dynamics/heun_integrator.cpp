@@ -73,7 +73,7 @@ void HeunIntegrator::init_workspace() {
   pred_ = cfg_;
   dnx_.assign(n, 0.0), dny_.assign(n, 0.0), pdnx_.assign(n, 0.0), pdny_.assign(n, 0.0);
   f1_.resize(n), f2_.resize(n), k1_.resize(n), k2_.resize(n);
-  angle_.assign(n, 0.0), new_ux_.assign(n, 0.0), new_uy_.assign(n, 0.0), motion_.assign(n, 0.0);
+  motion_.assign(n, 0.0);
   near_.reach = p_.near_reach;
   near_.valid = false;
 }
@@ -197,19 +197,19 @@ int stage1(std::size_t n, double dt, double gdot, const double* __restrict x,
 // stage-1 forces and the state as the step began: the bits of stage 1, and three arrays fewer to
 // stream than reading them back) and k2 at the predictor, the corrector
 // x += h (k1 + k2) (h = dt/2) with theta and the non-affine displacements, the rotated
-// spines (into nux, nuy), each particle's motion for the next step's first list check and the
-// largest motion of the step (motion_bits); whether a position left the box (kOut).
+// spines (over the predictor's, pux and puy, once read: one pair of arrays less to stream), each
+// particle's motion for the next step's first list check and the largest motion of the step
+// (motion_bits); whether a position left the box (kOut).
 int stage2(std::size_t n, double h, double gdot, double L, const double* __restrict py,
-           const double* __restrict pux, const double* __restrict puy, const double* __restrict A,
+           double* __restrict pux, double* __restrict puy, const double* __restrict A,
            const double* __restrict f1x, const double* __restrict f1y,
            const double* __restrict tau1, const double* __restrict f2x,
            const double* __restrict f2y, const double* __restrict tau2,
            const double* __restrict inv_area, const double* __restrict inv_ia,
            const double* __restrict aniso, const double* __restrict rx, const double* __restrict ry,
            const double* __restrict ux, const double* __restrict uy, double* __restrict x,
-           double* __restrict y, double* __restrict theta, double* __restrict angle,
-           double* __restrict dnx, double* __restrict dny, double* __restrict nux,
-           double* __restrict nuy, double* __restrict mot, std::uint64_t& most) {
+           double* __restrict y, double* __restrict theta, double* __restrict dnx,
+           double* __restrict dny, double* __restrict mot, std::uint64_t& most) {
   int bad = 0, big = 0, out = 0;
   std::uint64_t top = 0;
   const double half = 0.5 * L;
@@ -223,7 +223,6 @@ int stage2(std::size_t n, double h, double gdot, double L, const double* __restr
     const double yi = y[i] + h * (v1y + v2y);
     const double dth = h * (w1 + w2);
     theta[i] += dth;
-    angle[i] = dth;
     const double sx = h * (f1x[i] + f2x[i]) * inv_area[i];
     const double sy = h * (f1y[i] + f2y[i]) * inv_area[i];
     const double ddx = dnx[i] + sx, ddy = dny[i] + sy;
@@ -238,23 +237,26 @@ int stage2(std::size_t n, double h, double gdot, double L, const double* __restr
     x[i] = xi, y[i] = yi;
     double ox, oy;
     rotate_small(ux[i], uy[i], dth, ox, oy);
-    nux[i] = ox, nuy[i] = oy;
+    pux[i] = ox, puy[i] = oy;  // read above, and by no other particle's rates
     mot[i] = motion(ddx, ddy, A[i], ox, oy, rx[i], ry[i]);
   }
   most = top;
   return (bad ? kBad : 0) | (big ? kBigAngle : 0) | (out ? kOut : 0);
 }
 
-// Redoes the rotations (and their motions) whose angle is beyond the polynomial's range.
-void fix_big_angles(std::size_t n, const double* ux, const double* uy, const double* a,
-                    const double* dnx, const double* dny, const double* A, const double* rx,
-                    const double* ry, double* ox, double* oy, double* mot) {
-  for (std::size_t i = 0; i < n; ++i) {
-    if (std::abs(a[i]) < 0.05) continue;
-    ox[i] = ux[i], oy[i] = uy[i];
-    rotate_unit(ox[i], oy[i], a[i]);
-    mot[i] = motion(dnx[i], dny[i], A[i], ox[i], oy[i], rx[i], ry[i]);
-  }
+// A spine rotated by a as the passes and their fix-ups rotate it: the polynomial below 0.05, the
+// exact rotation beyond (and for NaN).
+inline void rotated(double ux, double uy, double a, double& ox, double& oy) {
+  if (std::abs(a) < 0.05) return rotate_small(ux, uy, a, ox, oy);
+  ox = ux, oy = uy;
+  rotate_unit(ox, oy, a);
+}
+
+// The spin of a particle (rates_of's w, which does not depend on y).
+inline double spin_of(double gdot, double ux, double uy, double tau, double inv_ia, double aniso) {
+  double vx, vy, w;
+  rates_of(gdot, 0.0, ux, uy, 0.0, 0.0, tau, 1.0, inv_ia, aniso, vx, vy, w);
+  return w;
 }
 
 class Clock {
@@ -408,11 +410,15 @@ void HeunIntegrator::step(StepObserver* obs) {
   if (obs || flags) compute_rates(cfg_, f1_, mob_, gdot, k1_);
   if (flags & kBad) nonfinite_error(cfg_, dnx_, dny_, k1_, 1);
   if (flags & kBigAngle) {
+    // The rotations beyond the polynomial's range redone, with their motions.
     predicted_displacements();
-    for (std::size_t i = 0; i < n; ++i) angle_[i] = dt * k1_.w[i];  // as in stage1
-    fix_big_angles(n, cfg_.ux.data(), cfg_.uy.data(), angle_.data(), pdnx_.data(), pdny_.data(),
-                   cfg_.A.data(), ref.ux.data(), ref.uy.data(), pred_.ux.data(), pred_.uy.data(),
-                   motion_.data());
+    for (std::size_t i = 0; i < n; ++i) {
+      const double a = dt * k1_.w[i];  // as in stage1
+      if (std::abs(a) < 0.05) continue;
+      rotated(cfg_.ux[i], cfg_.uy[i], a, pred_.ux[i], pred_.uy[i]);
+      motion_[i] =
+          motion(pdnx_[i], pdny_[i], cfg_.A[i], pred_.ux[i], pred_.uy[i], ref.ux[i], ref.uy[i]);
+    }
     pm = top_two(motion_.data(), n);
   }
   clock.lap(&t_on);
@@ -422,6 +428,10 @@ void HeunIntegrator::step(StepObserver* obs) {
     clock.lap(&t_obs);
   }
 
+  // The predictor takes the state's shapes (equal arrays) for the rest of the step, so that the
+  // step streams one copy of them.
+  pred_.A.swap(cfg_.A);
+  pred_.R.swap(cfg_.R);
   if (nl_.bound_reached(pm.m1, pm.m2, strain_pred)) {
     predicted_displacements();
     check_finite_for_build(pred_, pdnx_, pdny_, 2);
@@ -449,13 +459,12 @@ void HeunIntegrator::step(StepObserver* obs) {
     std::uint64_t m = 0;
     flags |=
         stage2(hi - lo, 0.5 * dt, gdot, pred_.box.L, pred_.y.data() + lo, pred_.ux.data() + lo,
-               pred_.uy.data() + lo, cfg_.A.data() + lo, f1_.fx.data() + lo, f1_.fy.data() + lo,
+               pred_.uy.data() + lo, pred_.A.data() + lo, f1_.fx.data() + lo, f1_.fy.data() + lo,
                f1_.tau.data() + lo, f2_.fx.data() + lo, f2_.fy.data() + lo, f2_.tau.data() + lo,
                mob_.inv_area.data() + lo, mob_.inv_inertia_area.data() + lo,
                mob_.anisotropy.data() + lo, ref2.ux.data() + lo, ref2.uy.data() + lo,
                cfg_.ux.data() + lo, cfg_.uy.data() + lo, cfg_.x.data() + lo, cfg_.y.data() + lo,
-               cfg_.theta.data() + lo, angle_.data() + lo, dnx_.data() + lo, dny_.data() + lo,
-               new_ux_.data() + lo, new_uy_.data() + lo, motion_.data() + lo, m);
+               cfg_.theta.data() + lo, dnx_.data() + lo, dny_.data() + lo, motion_.data() + lo, m);
     most = m > most ? m : most;
     next_motion_ = merge(next_motion_, top_two(motion_.data() + lo, hi - lo));
     c.lap(&t_pass);
@@ -472,25 +481,48 @@ void HeunIntegrator::step(StepObserver* obs) {
   t_f2 -= t_pass, t_on += t_pass;
   last_step_motion_ = lane::double_of(most) + kStepRounding;
   near_.motion += last_step_motion_;
-  if (flags & kBad) {
-    compute_rates(pred_, f2_, mob_, gdot, k2_);
-    // The predictor's displacements were finite (stage 1 checks them): named by the predictor's
-    // state or its rates.
-    std::fill(pdnx_.begin(), pdnx_.end(), 0.0);
-    std::fill(pdny_.begin(), pdny_.end(), 0.0);
-    nonfinite_error(pred_, pdnx_, pdny_, k2_, 2);
-  }
-  if (flags & kBigAngle) {
-    fix_big_angles(n, cfg_.ux.data(), cfg_.uy.data(), angle_.data(), dnx_.data(), dny_.data(),
-                   cfg_.A.data(), ref2.ux.data(), ref2.uy.data(), new_ux_.data(), new_uy_.data(),
-                   motion_.data());
+  if (flags & (kBad | kBigAngle)) {
+    // The pass has rotated the predictor's spines (pred_.ux, uy) to the step's end: recomputed as
+    // stage 1 made them, from the state's spines and the stage-1 torques.
+    std::vector<double> pux(n), puy(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double w1 = spin_of(gdot, cfg_.ux[i], cfg_.uy[i], f1_.tau[i], mob_.inv_inertia_area[i],
+                                mob_.anisotropy[i]);
+      rotated(cfg_.ux[i], cfg_.uy[i], dt * w1, pux[i], puy[i]);
+    }
+    if (flags & kBad) {
+      pred_.ux.swap(pux);
+      pred_.uy.swap(puy);
+      compute_rates(pred_, f2_, mob_, gdot, k2_);
+      // The predictor's displacements were finite (stage 1 checks them): named by the
+      // predictor's state or its rates.
+      std::fill(pdnx_.begin(), pdnx_.end(), 0.0);
+      std::fill(pdny_.begin(), pdny_.end(), 0.0);
+      nonfinite_error(pred_, pdnx_, pdny_, k2_, 2);
+    }
+    // The rotations beyond the polynomial's range redone, with their motions: the step's angle
+    // as stage2 takes it.
+    const double h = 0.5 * dt;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double w1 = spin_of(gdot, cfg_.ux[i], cfg_.uy[i], f1_.tau[i], mob_.inv_inertia_area[i],
+                                mob_.anisotropy[i]);
+      const double w2 =
+          spin_of(gdot, pux[i], puy[i], f2_.tau[i], mob_.inv_inertia_area[i], mob_.anisotropy[i]);
+      const double dth = h * (w1 + w2);
+      if (std::abs(dth) < 0.05) continue;
+      rotated(cfg_.ux[i], cfg_.uy[i], dth, pred_.ux[i], pred_.uy[i]);
+      motion_[i] =
+          motion(dnx_[i], dny_[i], pred_.A[i], pred_.ux[i], pred_.uy[i], ref2.ux[i], ref2.uy[i]);
+    }
     next_motion_ = top_two(motion_.data(), n);
   }
   if (flags & kOut)
     for (std::size_t i = 0; i < n; ++i) pred_.box.wrap(cfg_.x[i], cfg_.y[i]);
   have_motion_ = true;
-  cfg_.ux.swap(new_ux_);
-  cfg_.uy.swap(new_uy_);
+  cfg_.ux.swap(pred_.ux);
+  cfg_.uy.swap(pred_.uy);
+  cfg_.A.swap(pred_.A);
+  cfg_.R.swap(pred_.R);
   cfg_.box = pred_.box;
   strain_ = strain_pred;
   ++step_;

@@ -7,7 +7,8 @@
 // non-finite state stop the run with a RunError naming the particles, the
 //     step and the strain;
 // (f) the second stage sees the unwrapped predictor x* = x + dt k1 at gamma + gdot dt, and the
-//     step is x + dt (k1 + k2)/2, wrapped only at the end (an independent re-computation).
+//     step is x + dt (k1 + k2)/2, wrapped only at the end (an independent re-computation); large
+//     rotations take the exact path at both stages.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -649,5 +650,56 @@ TEST(HeunStages, SecondStageIsTheUnwrappedPredictorAndTheStepIsHeun) {
   EXPECT_GT(checked, 0);    // and so was the final Lees-Edwards wrap
 }
 
+// Rotations beyond the small-angle polynomial's range (0.05 a stage) are redone exactly at both
+// stages, the second from the predictor's spins recomputed after the pass has rotated its spines
+// on. Isolated rods on the line y = 0 of a fast host flow do not move and never touch; each spins
+// by Heun on dtheta/dt = -gdot (1 - e cos 2theta)/2, computed here with cos and sin. At these
+// angles (0.4 to 1 rad a stage) the polynomial alone would be off by up to ~1e-8.
+TEST(HeunStages, RotationsBeyondThePolynomialAreRedoneExactlyAtBothStages) {
+  Configuration c = make_bidisperse(8, 2.0, 0.02, 1.4);
+  const std::size_t n = c.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    c.x[k] = (double(k) + 0.5) * c.box.L / double(n);
+    c.y[k] = 0.0;
+    c.set_angle(k, 0.1 + 0.7 * double(k));
+  }
+  IntegratorParams p;
+  p.gdot = 50;
+  p.near_reach = 0;
+  HeunIntegrator h(p, c);
+  const double dt = p.dt, gdot = p.gdot;
+  auto spin = [&](std::size_t i, double th) {
+    return -0.5 * gdot * (1 - c.shape(i).anisotropy() * std::cos(2 * th));
+  };
+  std::vector<double> th(n), th1(n);
+  for (std::size_t i = 0; i < n; ++i) th[i] = c.theta[i];
+  double worst_pred = 0, worst = 0, least_angle = 1e300;
+  h.set_stage_hook([&](const Configuration& s, const NeighborList&, const NearList*, int stage) {
+    if (stage != 2) return;
+    for (std::size_t i = 0; i < n; ++i) {
+      th1[i] = th[i] + dt * spin(i, th[i]);
+      least_angle = std::min(least_angle, std::abs(th1[i] - th[i]));
+      worst_pred = std::max(
+          {worst_pred, std::abs(s.ux[i] - std::cos(th1[i])), std::abs(s.uy[i] - std::sin(th1[i]))});
+    }
+  });
+  for (int step = 0; step < 100; ++step) {
+    h.step();
+    const Configuration& s = h.configuration();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double dth = 0.5 * dt * (spin(i, th[i]) + spin(i, th1[i]));
+      least_angle = std::min(least_angle, std::abs(dth));
+      th[i] += dth;
+      worst = std::max({worst, std::abs(s.ux[i] - std::cos(th[i])),
+                        std::abs(s.uy[i] - std::sin(th[i])), std::abs(s.theta[i] - th[i])});
+      ASSERT_EQ(s.y[i], 0.0);
+    }
+  }
+  std::cout << "least angle of a stage " << least_angle << "; max error of the predictor's spines "
+            << worst_pred << ", of the step's spines and angles " << worst << "\n";
+  EXPECT_GT(least_angle, 0.05);  // every rotation took the exact path
+  EXPECT_LT(worst_pred, 1e-12);
+  EXPECT_LT(worst, 1e-11);
+}
 }  // namespace
 }  // namespace sphero

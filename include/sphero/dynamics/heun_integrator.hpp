@@ -135,7 +135,7 @@ class HeunIntegrator {
   double strain_ = 0;
   long long step_ = 0;
   std::vector<double> dnx_, dny_, pdnx_, pdny_;
-  std::vector<double> angle_, new_ux_, new_uy_, motion_;
+  std::vector<double> motion_;
   std::vector<std::int32_t> order_;
   long long reorders_ = 0;
   // The two largest motions of the state for the first stage's list check, computed by the
