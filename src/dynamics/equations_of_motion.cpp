@@ -13,6 +13,26 @@ Mobility Mobility::of(const Configuration& c) {
     m.anisotropy[i] = s.anisotropy();
     m.kappa[i] = 0.5 * s.area() * s.inertia_sum();
   }
+  // Equal shapes give equal values: each kind's are those of its first particle.
+  std::size_t first[2] = {0, 0};
+  std::size_t kinds = 0;
+  m.kind.resize(n);
+  for (std::size_t i = 0; i < n && kinds <= 2; ++i) {
+    std::size_t k = 0;
+    while (k < kinds && !(c.R[i] == c.R[first[k]] && c.A[i] == c.A[first[k]])) ++k;
+    if (k == kinds && kinds++ < 2) first[k] = i;
+    if (k < 2) m.kind[i] = std::uint8_t(k);
+  }
+  if (kinds > 2 || n == 0) {
+    m.kind.clear();
+    return m;
+  }
+  for (std::size_t k = 0; k < 2; ++k) {
+    const std::size_t i = first[k < kinds ? k : 0];
+    m.kinds.inv_area[k] = m.inv_area[i];
+    m.kinds.inv_inertia_area[k] = m.inv_inertia_area[i];
+    m.kinds.anisotropy[k] = m.anisotropy[i];
+  }
   return m;
 }
 

@@ -155,30 +155,48 @@ inline std::uint64_t motion_bits(double sx, double sy, double A, double angle) {
 // displacements themselves.
 constexpr double kStepRounding = 1e-11;
 
+// A particle's 1/Area, 1/(I Area) and e in a pass: from the arrays, or (kByKind) from its kind's
+// entry in the table (Mobility::kind), the same bits with a byte streamed instead of three values.
+template <bool kByKind>
+SPHERO_ALWAYS_INLINE void mobility_at(std::size_t i, const double* inv_area, const double* inv_ia,
+                                      const double* aniso, const std::uint8_t* kind,
+                                      const Mobility::Kinds& t, double& a, double& ia, double& e) {
+  if constexpr (kByKind) {
+    const bool b = kind[i] != 0;
+    a = b ? t.inv_area[1] : t.inv_area[0];
+    ia = b ? t.inv_inertia_area[1] : t.inv_inertia_area[0];
+    e = b ? t.anisotropy[1] : t.anisotropy[0];
+  } else {
+    a = inv_area[i], ia = inv_ia[i], e = aniso[i];
+  }
+}
+
 // Stage 1 after the first force evaluation, one pass: the rates k1, the predictor
 // x* = x + dt k1 (unwrapped), the rotated spines, each particle's motion for the second list
 // check and the largest motion of this stage (motion_bits) for the near list's.
 // The arrays do not overlap (restrict: the loop vectorises).
+template <bool kByKind>
 int stage1(std::size_t n, double dt, double gdot, const double* __restrict x,
            const double* __restrict y, const double* __restrict ux, const double* __restrict uy,
            const double* __restrict A, const double* __restrict dnx, const double* __restrict dny,
            const double* __restrict fx, const double* __restrict fy, const double* __restrict tau,
            const double* __restrict inv_area, const double* __restrict inv_ia,
-           const double* __restrict aniso, const double* __restrict rx, const double* __restrict ry,
+           const double* __restrict aniso, const std::uint8_t* __restrict kind,
+           const Mobility::Kinds kinds, const double* __restrict rx, const double* __restrict ry,
            double* __restrict px, double* __restrict py, double* __restrict pux,
            double* __restrict puy, double* __restrict mot, std::uint64_t& most) {
   int bad = 0, big = 0;
   std::uint64_t top = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    double v1x, v1y, w1;
-    rates_of(gdot, y[i], ux[i], uy[i], fx[i], fy[i], tau[i], inv_area[i], inv_ia[i], aniso[i], v1x,
-             v1y, w1);
+    double v1x, v1y, w1, ma, mia, me;
+    mobility_at<kByKind>(i, inv_area, inv_ia, aniso, kind, kinds, ma, mia, me);
+    rates_of(gdot, y[i], ux[i], uy[i], fx[i], fy[i], tau[i], ma, mia, me, v1x, v1y, w1);
     const double a = dt * w1;
     px[i] = x[i] + dt * v1x;
     py[i] = y[i] + dt * v1y;
     // The predictor's non-affine displacements, kept in registers (predicted_displacements()
     // stores them where they are needed).
-    const double sx = dt * fx[i] * inv_area[i], sy = dt * fy[i] * inv_area[i];
+    const double sx = dt * fx[i] * ma, sy = dt * fy[i] * ma;
     const double ddx = dnx[i] + sx, ddy = dny[i] + sy;
     double ox, oy;
     rotate_small(ux[i], uy[i], a, ox, oy);
@@ -200,13 +218,15 @@ int stage1(std::size_t n, double dt, double gdot, const double* __restrict x,
 // spines (over the predictor's, pux and puy, once read: one pair of arrays less to stream), each
 // particle's motion for the next step's first list check and the largest motion of the step
 // (motion_bits); whether a position left the box (kOut).
+template <bool kByKind>
 int stage2(std::size_t n, double h, double gdot, double L, const double* __restrict py,
            double* __restrict pux, double* __restrict puy, const double* __restrict A,
            const double* __restrict f1x, const double* __restrict f1y,
            const double* __restrict tau1, const double* __restrict f2x,
            const double* __restrict f2y, const double* __restrict tau2,
            const double* __restrict inv_area, const double* __restrict inv_ia,
-           const double* __restrict aniso, const double* __restrict rx, const double* __restrict ry,
+           const double* __restrict aniso, const std::uint8_t* __restrict kind,
+           const Mobility::Kinds kinds, const double* __restrict rx, const double* __restrict ry,
            const double* __restrict ux, const double* __restrict uy, double* __restrict x,
            double* __restrict y, double* __restrict theta, double* __restrict dnx,
            double* __restrict dny, double* __restrict mot, std::uint64_t& most) {
@@ -214,17 +234,16 @@ int stage2(std::size_t n, double h, double gdot, double L, const double* __restr
   std::uint64_t top = 0;
   const double half = 0.5 * L;
   for (std::size_t i = 0; i < n; ++i) {
-    double v1x, v1y, w1, v2x, v2y, w2;
-    rates_of(gdot, y[i], ux[i], uy[i], f1x[i], f1y[i], tau1[i], inv_area[i], inv_ia[i], aniso[i],
-             v1x, v1y, w1);
-    rates_of(gdot, py[i], pux[i], puy[i], f2x[i], f2y[i], tau2[i], inv_area[i], inv_ia[i], aniso[i],
-             v2x, v2y, w2);
+    double v1x, v1y, w1, v2x, v2y, w2, ma, mia, me;
+    mobility_at<kByKind>(i, inv_area, inv_ia, aniso, kind, kinds, ma, mia, me);
+    rates_of(gdot, y[i], ux[i], uy[i], f1x[i], f1y[i], tau1[i], ma, mia, me, v1x, v1y, w1);
+    rates_of(gdot, py[i], pux[i], puy[i], f2x[i], f2y[i], tau2[i], ma, mia, me, v2x, v2y, w2);
     const double xi = x[i] + h * (v1x + v2x);
     const double yi = y[i] + h * (v1y + v2y);
     const double dth = h * (w1 + w2);
     theta[i] += dth;
-    const double sx = h * (f1x[i] + f2x[i]) * inv_area[i];
-    const double sy = h * (f1y[i] + f2y[i]) * inv_area[i];
+    const double sx = h * (f1x[i] + f2x[i]) * ma;
+    const double sy = h * (f1y[i] + f2y[i]) * ma;
     const double ddx = dnx[i] + sx, ddy = dny[i] + sy;
     dnx[i] = ddx, dny[i] = ddy;
     const std::uint64_t m = motion_bits(sx, sy, A[i], dth);
@@ -376,18 +395,21 @@ void HeunIntegrator::step(StepObserver* obs) {
   const NeighborList::Reference& ref = nl_.reference();
   std::uint64_t most = 0;
   int flags = 0;
+  const bool by_kind = p_.mobility_kinds && mob_.by_kind();
   TopTwo pm;          // the two largest motions at the predictor
   double t_pass = 0;  // of the passes run inside an evaluation
   auto pass1 = [&](std::size_t lo, std::size_t hi) {
     Clock c(times_ != nullptr);
     std::uint64_t m = 0;
-    flags |= stage1(hi - lo, dt, gdot, cfg_.x.data() + lo, cfg_.y.data() + lo, cfg_.ux.data() + lo,
-                    cfg_.uy.data() + lo, cfg_.A.data() + lo, dnx_.data() + lo, dny_.data() + lo,
-                    f1_.fx.data() + lo, f1_.fy.data() + lo, f1_.tau.data() + lo,
-                    mob_.inv_area.data() + lo, mob_.inv_inertia_area.data() + lo,
-                    mob_.anisotropy.data() + lo, ref.ux.data() + lo, ref.uy.data() + lo,
-                    pred_.x.data() + lo, pred_.y.data() + lo, pred_.ux.data() + lo,
-                    pred_.uy.data() + lo, motion_.data() + lo, m);
+    const std::uint8_t* kind = by_kind ? mob_.kind.data() + lo : nullptr;
+    auto pass = by_kind ? stage1<true> : stage1<false>;
+    flags |=
+        pass(hi - lo, dt, gdot, cfg_.x.data() + lo, cfg_.y.data() + lo, cfg_.ux.data() + lo,
+             cfg_.uy.data() + lo, cfg_.A.data() + lo, dnx_.data() + lo, dny_.data() + lo,
+             f1_.fx.data() + lo, f1_.fy.data() + lo, f1_.tau.data() + lo, mob_.inv_area.data() + lo,
+             mob_.inv_inertia_area.data() + lo, mob_.anisotropy.data() + lo, kind, mob_.kinds,
+             ref.ux.data() + lo, ref.uy.data() + lo, pred_.x.data() + lo, pred_.y.data() + lo,
+             pred_.ux.data() + lo, pred_.uy.data() + lo, motion_.data() + lo, m);
     most = m > most ? m : most;
     pm = merge(pm, top_two(motion_.data() + lo, hi - lo));  // while the motions are in cache
     c.lap(&t_pass);
@@ -457,14 +479,16 @@ void HeunIntegrator::step(StepObserver* obs) {
   auto pass2 = [&](std::size_t lo, std::size_t hi) {
     Clock c(times_ != nullptr);
     std::uint64_t m = 0;
-    flags |=
-        stage2(hi - lo, 0.5 * dt, gdot, pred_.box.L, pred_.y.data() + lo, pred_.ux.data() + lo,
-               pred_.uy.data() + lo, pred_.A.data() + lo, f1_.fx.data() + lo, f1_.fy.data() + lo,
-               f1_.tau.data() + lo, f2_.fx.data() + lo, f2_.fy.data() + lo, f2_.tau.data() + lo,
-               mob_.inv_area.data() + lo, mob_.inv_inertia_area.data() + lo,
-               mob_.anisotropy.data() + lo, ref2.ux.data() + lo, ref2.uy.data() + lo,
-               cfg_.ux.data() + lo, cfg_.uy.data() + lo, cfg_.x.data() + lo, cfg_.y.data() + lo,
-               cfg_.theta.data() + lo, dnx_.data() + lo, dny_.data() + lo, motion_.data() + lo, m);
+    const std::uint8_t* kind = by_kind ? mob_.kind.data() + lo : nullptr;
+    auto pass = by_kind ? stage2<true> : stage2<false>;
+    flags |= pass(hi - lo, 0.5 * dt, gdot, pred_.box.L, pred_.y.data() + lo, pred_.ux.data() + lo,
+                  pred_.uy.data() + lo, pred_.A.data() + lo, f1_.fx.data() + lo, f1_.fy.data() + lo,
+                  f1_.tau.data() + lo, f2_.fx.data() + lo, f2_.fy.data() + lo, f2_.tau.data() + lo,
+                  mob_.inv_area.data() + lo, mob_.inv_inertia_area.data() + lo,
+                  mob_.anisotropy.data() + lo, kind, mob_.kinds, ref2.ux.data() + lo,
+                  ref2.uy.data() + lo, cfg_.ux.data() + lo, cfg_.uy.data() + lo, cfg_.x.data() + lo,
+                  cfg_.y.data() + lo, cfg_.theta.data() + lo, dnx_.data() + lo, dny_.data() + lo,
+                  motion_.data() + lo, m);
     most = m > most ? m : most;
     next_motion_ = merge(next_motion_, top_two(motion_.data() + lo, hi - lo));
     c.lap(&t_pass);

@@ -33,6 +33,7 @@
 #include "sphero/forces/contact.hpp"
 #include "sphero/geometry/neighbor_list.hpp"
 #include "sphero/measure/sampler.hpp"
+#include "ulps.hpp"
 
 namespace sphero {
 namespace {
@@ -385,6 +386,43 @@ TEST(HeunIntegrator, StagesInSlabsChangeNoBitOfARun) {
     EXPECT_EQ(a.builds, b.builds);
     EXPECT_GT(a.builds, 3) << "alpha " << alpha;
   }
+}
+
+// The passes read the mobilities by each particle's kind (at most two shapes) or from the
+// per-particle arrays: the same run to the bit, bidisperse (two kinds) and monodisperse (one),
+// with and without slabs. Three shapes have no kinds.
+TEST(HeunIntegrator, MobilitiesByKindChangeNoBitOfARun) {
+  for (const double alpha : {0.01, 4.0}) {
+    const Configuration c = test::relaxed_configuration(alpha, 0.88, 600, 83);
+    Configuration mono = c;
+    for (std::size_t i = 0; i < c.size(); ++i) mono.R[i] = c.R[0], mono.A[i] = c.A[0];  // looser
+    for (const Configuration* start : {&c, static_cast<const Configuration*>(&mono)}) {
+      const Mobility m = Mobility::of(*start);
+      ASSERT_TRUE(m.by_kind());
+      std::size_t ones = 0;
+      for (std::size_t i = 0; i < start->size(); ++i) {
+        const std::uint8_t k = m.kind[i];
+        ones += k;
+        ASSERT_TRUE(same_bits(m.kinds.inv_area[k], m.inv_area[i])) << i;
+        ASSERT_TRUE(same_bits(m.kinds.inv_inertia_area[k], m.inv_inertia_area[i])) << i;
+        ASSERT_TRUE(same_bits(m.kinds.anisotropy[k], m.anisotropy[i])) << i;
+        ASSERT_EQ(start->R[i] == start->R[0] && start->A[i] == start->A[0], k == m.kind[0]) << i;
+      }
+      EXPECT_EQ(ones, start == &c ? c.size() / 2 : 0);
+      for (const std::size_t above : {std::size_t(0), std::numeric_limits<std::size_t>::max()}) {
+        IntegratorParams by_kind, each;
+        by_kind.slabs_above = each.slabs_above = above;
+        each.mobility_kinds = false;
+        const SampledRun a = sampled_run(each, *start, alpha, 300);
+        const SampledRun b = sampled_run(by_kind, *start, alpha, 300);
+        expect_same_run(a, b, "alpha " + std::to_string(alpha));
+      }
+    }
+  }
+  Configuration three = test::relaxed_configuration(1.0, 0.85, 100, 5);
+  three.R[7] *= 1.1;
+  EXPECT_FALSE(Mobility::of(three).by_kind());
+  EXPECT_TRUE(Mobility::of(Configuration{}).kind.empty());
 }
 
 // Pairs driven into contact from just beyond the near list's reach: disks of radius 0.5 in a row

@@ -3,6 +3,7 @@
 //   dr_i/dt     = gdot y_i xhat + F_i / Area_i
 //   dtheta_i/dt = -gdot f(theta_i) + tau_i / (I_i Area_i),  f(theta) = (1 - e_i cos 2theta)/2,
 // with e_i = dI_i / I_i; cos 2theta = ux^2 - uy^2 from the spine's unit vector.
+#include <cstdint>
 #include <vector>
 
 #include "sphero/forces/force_field.hpp"
@@ -15,6 +16,15 @@ struct Mobility {
   std::vector<double> inv_inertia_area;  // 1 / (I_i Area_i)
   std::vector<double> anisotropy;        // e_i = dI_i / I_i
   std::vector<double> kappa;             // Area_i I_i / 2 (prefactor of Sigma_dis)
+  // Where the particles have at most two shapes (the bidisperse set-up): each particle's shape, 0
+  // or 1, and the first three values of each, the same bits as the arrays; a pass over every
+  // particle then streams a byte per particle instead of three values. Empty for more shapes.
+  struct Kinds {
+    double inv_area[2] = {}, inv_inertia_area[2] = {}, anisotropy[2] = {};
+  };
+  std::vector<std::uint8_t> kind;
+  Kinds kinds;
+  bool by_kind() const { return !kind.empty(); }
 
   static Mobility of(const Configuration& c);
 };

@@ -44,6 +44,10 @@ struct IntegratorParams {
   // has finished it, while its data are in cache (ForcesDone, force_field.hpp, where the default
   // was measured), instead of after the evaluation. The same bits either way.
   std::size_t slabs_above = ForcesDone::kDefaultAbove;
+  // Whether those passes read each particle's mobilities by its shape's kind where there are at
+  // most two shapes (Mobility::kind: a byte per particle streamed instead of three values) or
+  // from the per-particle arrays. The same bits either way.
+  bool mobility_kinds = true;
   KernelKind kernel = KernelKind::Fast;
   // When particles are sorted along the cell grid: never, at the start and at every list build
   // (runs), or in addition at every step with a list build forced there (tests).
