@@ -21,7 +21,7 @@ Mobility Mobility::of(const Configuration& c) {
     std::size_t k = 0;
     while (k < kinds && !(c.R[i] == c.R[first[k]] && c.A[i] == c.A[first[k]])) ++k;
     if (k == kinds && kinds++ < 2) first[k] = i;
-    if (k < 2) m.kind[i] = std::uint8_t(k);
+    if (k < 2) m.kind[i] = std::int32_t(k);
   }
   if (kinds > 2 || n == 0) {
     m.kind.clear();

@@ -156,10 +156,10 @@ inline std::uint64_t motion_bits(double sx, double sy, double A, double angle) {
 constexpr double kStepRounding = 1e-11;
 
 // A particle's 1/Area, 1/(I Area) and e in a pass: from the arrays, or (kByKind) from its kind's
-// entry in the table (Mobility::kind), the same bits with a byte streamed instead of three values.
+// entry in the table (Mobility::kind), the same bits with 4 bytes streamed instead of 24.
 template <bool kByKind>
 SPHERO_ALWAYS_INLINE void mobility_at(std::size_t i, const double* inv_area, const double* inv_ia,
-                                      const double* aniso, const std::uint8_t* kind,
+                                      const double* aniso, const std::int32_t* kind,
                                       const Mobility::Kinds& t, double& a, double& ia, double& e) {
   if constexpr (kByKind) {
     const bool b = kind[i] != 0;
@@ -181,7 +181,7 @@ int stage1(std::size_t n, double dt, double gdot, const double* __restrict x,
            const double* __restrict A, const double* __restrict dnx, const double* __restrict dny,
            const double* __restrict fx, const double* __restrict fy, const double* __restrict tau,
            const double* __restrict inv_area, const double* __restrict inv_ia,
-           const double* __restrict aniso, const std::uint8_t* __restrict kind,
+           const double* __restrict aniso, const std::int32_t* __restrict kind,
            const Mobility::Kinds kinds, const double* __restrict rx, const double* __restrict ry,
            double* __restrict px, double* __restrict py, double* __restrict pux,
            double* __restrict puy, double* __restrict mot, std::uint64_t& most) {
@@ -225,7 +225,7 @@ int stage2(std::size_t n, double h, double gdot, double L, const double* __restr
            const double* __restrict tau1, const double* __restrict f2x,
            const double* __restrict f2y, const double* __restrict tau2,
            const double* __restrict inv_area, const double* __restrict inv_ia,
-           const double* __restrict aniso, const std::uint8_t* __restrict kind,
+           const double* __restrict aniso, const std::int32_t* __restrict kind,
            const Mobility::Kinds kinds, const double* __restrict rx, const double* __restrict ry,
            const double* __restrict ux, const double* __restrict uy, double* __restrict x,
            double* __restrict y, double* __restrict theta, double* __restrict dnx,
@@ -401,7 +401,7 @@ void HeunIntegrator::step(StepObserver* obs) {
   auto pass1 = [&](std::size_t lo, std::size_t hi) {
     Clock c(times_ != nullptr);
     std::uint64_t m = 0;
-    const std::uint8_t* kind = by_kind ? mob_.kind.data() + lo : nullptr;
+    const std::int32_t* kind = by_kind ? mob_.kind.data() + lo : nullptr;
     auto pass = by_kind ? stage1<true> : stage1<false>;
     flags |=
         pass(hi - lo, dt, gdot, cfg_.x.data() + lo, cfg_.y.data() + lo, cfg_.ux.data() + lo,
@@ -479,7 +479,7 @@ void HeunIntegrator::step(StepObserver* obs) {
   auto pass2 = [&](std::size_t lo, std::size_t hi) {
     Clock c(times_ != nullptr);
     std::uint64_t m = 0;
-    const std::uint8_t* kind = by_kind ? mob_.kind.data() + lo : nullptr;
+    const std::int32_t* kind = by_kind ? mob_.kind.data() + lo : nullptr;
     auto pass = by_kind ? stage2<true> : stage2<false>;
     flags |= pass(hi - lo, 0.5 * dt, gdot, pred_.box.L, pred_.y.data() + lo, pred_.ux.data() + lo,
                   pred_.uy.data() + lo, pred_.A.data() + lo, f1_.fx.data() + lo, f1_.fy.data() + lo,

@@ -401,7 +401,7 @@ TEST(HeunIntegrator, MobilitiesByKindChangeNoBitOfARun) {
       ASSERT_TRUE(m.by_kind());
       std::size_t ones = 0;
       for (std::size_t i = 0; i < start->size(); ++i) {
-        const std::uint8_t k = m.kind[i];
+        const std::int32_t k = m.kind[i];
         ones += k;
         ASSERT_TRUE(same_bits(m.kinds.inv_area[k], m.inv_area[i])) << i;
         ASSERT_TRUE(same_bits(m.kinds.inv_inertia_area[k], m.inv_inertia_area[i])) << i;

@@ -18,11 +18,12 @@ struct Mobility {
   std::vector<double> kappa;             // Area_i I_i / 2 (prefactor of Sigma_dis)
   // Where the particles have at most two shapes (the bidisperse set-up): each particle's shape, 0
   // or 1, and the first three values of each, the same bits as the arrays; a pass over every
-  // particle then streams a byte per particle instead of three values. Empty for more shapes.
+  // particle then streams 4 bytes per particle instead of 24. Empty for more shapes. (32 bits:
+  // with a byte GCC vectorises the passes 64 particles at a time, and they got slower.)
   struct Kinds {
     double inv_area[2] = {}, inv_inertia_area[2] = {}, anisotropy[2] = {};
   };
-  std::vector<std::uint8_t> kind;
+  std::vector<std::int32_t> kind;
   Kinds kinds;
   bool by_kind() const { return !kind.empty(); }
 

@@ -45,7 +45,7 @@ struct IntegratorParams {
   // was measured), instead of after the evaluation. The same bits either way.
   std::size_t slabs_above = ForcesDone::kDefaultAbove;
   // Whether those passes read each particle's mobilities by its shape's kind where there are at
-  // most two shapes (Mobility::kind: a byte per particle streamed instead of three values) or
+  // most two shapes (Mobility::kind: 4 bytes per particle streamed instead of 24) or
   // from the per-particle arrays. The same bits either way.
   bool mobility_kinds = true;
   KernelKind kernel = KernelKind::Fast;
