@@ -17,6 +17,12 @@ if(NOT _sphero_py_ok EQUAL 0)
   return()
 endif()
 
+# Under the sanitizers the real sweep's MPI and PETSc keep allocations to the exit, which
+# LeakSanitizer reports as it does for the app tests (tests/CMakeLists.txt).
+set(_sphero_asan "")
+if(SPHERO_SANITIZE)
+  set(_sphero_asan ";ASAN_OPTIONS=detect_leaks=0")
+endif()
 file(GLOB _sphero_py_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.py)
 foreach(_t ${_sphero_py_tests})
   get_filename_component(_name ${_t} NAME_WE)
@@ -27,5 +33,5 @@ foreach(_t ${_sphero_py_tests})
   set_tests_properties(analysis_${_name} PROPERTIES LABELS "unit;analysis" TIMEOUT 300
                        ENVIRONMENT "MPLBACKEND=Agg;MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mpl;\
 SPHERO_SWEEP_EXE=$<TARGET_FILE:sphero-sweep>;SPHERO_ARCHIVE_EXE=$<TARGET_FILE:sphero-archive>;\
-MPIEXEC=${MPIEXEC_EXECUTABLE}")
+MPIEXEC=${MPIEXEC_EXECUTABLE}${_sphero_asan}")
 endforeach()
