@@ -20,7 +20,10 @@ Mobility Mobility::of(const Configuration& c) {
   for (std::size_t i = 0; i < n && kinds <= 2; ++i) {
     std::size_t k = 0;
     while (k < kinds && !(c.R[i] == c.R[first[k]] && c.A[i] == c.A[first[k]])) ++k;
-    if (k == kinds && kinds++ < 2) first[k] = i;
+    if (k == kinds) {  // a new shape: a third means no kinds
+      ++kinds;
+      if (k < 2) first[k] = i;
+    }
     if (k < 2) m.kind[i] = std::int32_t(k);
   }
   if (kinds > 2 || n == 0) {

@@ -507,12 +507,15 @@ void HeunIntegrator::step(StepObserver* obs) {
   near_.motion += last_step_motion_;
   if (flags & (kBad | kBigAngle)) {
     // The pass has rotated the predictor's spines (pred_.ux, uy) to the step's end: recomputed as
-    // stage 1 made them, from the state's spines and the stage-1 torques.
-    std::vector<double> pux(n), puy(n);
+    // stage 1 made them, from the state's spines and the stage-1 torques, with the step's angle
+    // as stage2 takes it.
+    std::vector<double> pux(n), puy(n), angle(n);
+    const double h = 0.5 * dt;
     for (std::size_t i = 0; i < n; ++i) {
-      const double w1 = spin_of(gdot, cfg_.ux[i], cfg_.uy[i], f1_.tau[i], mob_.inv_inertia_area[i],
-                                mob_.anisotropy[i]);
+      const double ia = mob_.inv_inertia_area[i], e = mob_.anisotropy[i];
+      const double w1 = spin_of(gdot, cfg_.ux[i], cfg_.uy[i], f1_.tau[i], ia, e);
       rotated(cfg_.ux[i], cfg_.uy[i], dt * w1, pux[i], puy[i]);
+      angle[i] = h * (w1 + spin_of(gdot, pux[i], puy[i], f2_.tau[i], ia, e));
     }
     if (flags & kBad) {
       pred_.ux.swap(pux);
@@ -524,17 +527,10 @@ void HeunIntegrator::step(StepObserver* obs) {
       std::fill(pdny_.begin(), pdny_.end(), 0.0);
       nonfinite_error(pred_, pdnx_, pdny_, k2_, 2);
     }
-    // The rotations beyond the polynomial's range redone, with their motions: the step's angle
-    // as stage2 takes it.
-    const double h = 0.5 * dt;
+    // The rotations beyond the polynomial's range redone, with their motions.
     for (std::size_t i = 0; i < n; ++i) {
-      const double w1 = spin_of(gdot, cfg_.ux[i], cfg_.uy[i], f1_.tau[i], mob_.inv_inertia_area[i],
-                                mob_.anisotropy[i]);
-      const double w2 =
-          spin_of(gdot, pux[i], puy[i], f2_.tau[i], mob_.inv_inertia_area[i], mob_.anisotropy[i]);
-      const double dth = h * (w1 + w2);
-      if (std::abs(dth) < 0.05) continue;
-      rotated(cfg_.ux[i], cfg_.uy[i], dth, pred_.ux[i], pred_.uy[i]);
+      if (std::abs(angle[i]) < 0.05) continue;
+      rotated(cfg_.ux[i], cfg_.uy[i], angle[i], pred_.ux[i], pred_.uy[i]);
       motion_[i] =
           motion(dnx_[i], dny_[i], pred_.A[i], pred_.ux[i], pred_.uy[i], ref2.ux[i], ref2.uy[i]);
     }
