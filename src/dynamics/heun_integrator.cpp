@@ -53,6 +53,7 @@ HeunIntegrator::HeunIntegrator(const IntegratorParams& p, const Configuration& i
   order_ = identity_order(cfg_.size());
   if (p_.reorder != IntegratorParams::Reorder::Off) reorder(cfg_);
   nl_.build(cfg_, strain_);
+  list_built();
 }
 
 HeunIntegrator::HeunIntegrator(const IntegratorParams& p, const DynamicState& s)
@@ -65,6 +66,20 @@ HeunIntegrator::HeunIntegrator(const IntegratorParams& p, const DynamicState& s)
     throw Error("integrator: the saved particle order is not a permutation of the " +
                 std::to_string(cfg_.size()) + " particles");
   nl_.restore(cfg_, s.list_ref);
+  list_built();
+}
+
+// The pair windows (PairWindow) of the lists, for the force evaluations that hand out
+// particles in slabs: of the neighbour list after each build, of the near list after each take.
+void HeunIntegrator::list_built() {
+  const std::size_t n = cfg_.size();
+  nl_window_ = n > p_.slabs_above ? pair_window(nl_.first(), nl_.second(), n) : PairWindow{};
+  near_window_ = PairWindow{};
+}
+
+void HeunIntegrator::near_taken() {
+  const std::size_t n = cfg_.size();
+  near_window_ = n > p_.slabs_above ? pair_window(near_.first, near_.second, n) : PairWindow{};
 }
 
 void HeunIntegrator::init_workspace() {
@@ -371,6 +386,7 @@ void HeunIntegrator::step(StepObserver* obs) {
     check_finite_for_build(cfg_, dnx_, dny_, 1);
     if (p_.reorder != IntegratorParams::Reorder::Off) reorder(cfg_);
     nl_.build(cfg_, strain_);
+    list_built();
     near_.valid = false;
     std::fill(dnx_.begin(), dnx_.end(), 0.0);
     std::fill(dny_.begin(), dny_.end(), 0.0);
@@ -414,7 +430,8 @@ void HeunIntegrator::step(StepObserver* obs) {
     pm = merge(pm, top_two(motion_.data() + lo, hi - lo));  // while the motions are in cache
     c.lap(&t_pass);
   };
-  const ForcesDone done1(pass1, p_.slabs_above);  // in slabs or once, after the evaluation
+  // In slabs or once, after the evaluation.
+  const ForcesDone done1(pass1, p_.slabs_above, near1 ? &near_window_ : &nl_window_);
   if (near1) {
     compute_forces(cfg_, near_, p_.kernel, ex1, f1_, &done1);
     ++near_evaluations_;
@@ -422,7 +439,7 @@ void HeunIntegrator::step(StepObserver* obs) {
     near_.valid = false;  // rewritten by the take: not valid until it completes
     if (near_on) near_.reach = near_reach();
     compute_forces(cfg_, nl_, p_.kernel, ex1, f1_, near_on ? &near_ : nullptr, &done1);
-    if (near_on) near_.taken(strain_);
+    if (near_on) near_.taken(strain_), near_taken();
   }
   check_forces(f1_, 1);  // a crossing first: the pass has moved only the predictor
   clock.lap(&t_f1);
@@ -459,6 +476,7 @@ void HeunIntegrator::step(StepObserver* obs) {
     check_finite_for_build(pred_, pdnx_, pdny_, 2);
     if (p_.reorder != IntegratorParams::Reorder::Off) reorder(pred_);
     nl_.build(pred_, strain_pred);
+    list_built();
     near_.valid = false;  // of the old list's pairs and order
     // The list now starts at the predictor: measure the rest of the step from there.
     for (std::size_t i = 0; i < n; ++i) {
@@ -493,7 +511,7 @@ void HeunIntegrator::step(StepObserver* obs) {
     next_motion_ = merge(next_motion_, top_two(motion_.data() + lo, hi - lo));
     c.lap(&t_pass);
   };
-  const ForcesDone done2(pass2, p_.slabs_above);
+  const ForcesDone done2(pass2, p_.slabs_above, near2 ? &near_window_ : &nl_window_);
   if (near2) {
     compute_forces(pred_, near_, p_.kernel, Extras::No, f2_, &done2);
     ++near_evaluations_;

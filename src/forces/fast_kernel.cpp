@@ -7,10 +7,14 @@
 // remains the portable path).
 // At large N nothing of one pass over the particles is in cache by the next: the records are
 // packed just ahead of the pairs that read them (RecordPacker), and the particles are handed out
-// as they are done (ForcesDone), so that the caller's pass over them follows close behind.
+// as they are done (ForcesDone), so that the caller's pass over them follows close behind. With
+// the list's window (PairWindow) records and sums live in a ring of slots (RingSlots) that stays
+// in cache, instead of arrays over all particles.
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 #if defined(__AVX512F__)
 #include <immintrin.h>
 #endif
@@ -160,18 +164,86 @@ inline void append_near(const PairLanesOut& lo, const std::int32_t* fi, const st
   near.count = q;
 }
 
+// What a ring needs beyond a window's span: room for the particles not yet written out (the
+// slab and the 8 of a transpose) and for the chunk of records packed ahead.
+thread_local long long ring_count = 0;  // ring_evaluations()
+
+constexpr std::size_t kRingRoom = kForcesDoneSlab + 8 + PairWindow::kAlign + 8;
+
+// Where a particle's record and sums are during an evaluation: in a ring of `size` slots (a
+// power of two) for the particles below far_from, and in slots of their own above the ring for
+// the rest (ForcesDone, PairWindow); every index of a block below far_from is at most limit (the
+// window's span) above the block's first particle, which is checked: the ring is sized for it
+// (kRingRoom). Or, with far_from = n and size >= n, at its index.
+class RingSlots {
+ public:
+  RingSlots(std::size_t far_from, std::size_t size, std::size_t limit)
+      : far_from_(far_from), size_(size), mask_(size - 1), limit_(limit) {}
+  alignas(64) std::int32_t fi[kBlock], se[kBlock];
+  std::int32_t top = 0;  // the largest index of the block below far_from (or 0)
+
+  void block(const std::int32_t* first, const std::int32_t* second, int m) {
+    const std::int32_t ff = std::int32_t(far_from_), off = std::int32_t(size_) - ff;
+#if defined(__AVX512F__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12, inside the reduction
+    const __m512i vff = _mm512_set1_epi32(ff), voff = _mm512_set1_epi32(off),
+                  vmask = _mm512_set1_epi32(std::int32_t(mask_));
+    __m512i most = _mm512_setzero_si512();
+    for (int g = 0; g < m; g += 16) {
+      const __mmask16 valid = __mmask16((1u << std::min(16, m - g)) - 1u);
+      const __m512i i = _mm512_maskz_loadu_epi32(valid, first + g);
+      const __m512i j = _mm512_maskz_loadu_epi32(valid, second + g);
+      const __mmask16 fari = _mm512_cmpge_epi32_mask(i, vff),
+                      farj = _mm512_cmpge_epi32_mask(j, vff);
+      _mm512_store_si512(fi + g, _mm512_mask_add_epi32(_mm512_and_si512(i, vmask), fari, i, voff));
+      _mm512_store_si512(se + g, _mm512_mask_add_epi32(_mm512_and_si512(j, vmask), farj, j, voff));
+      most = _mm512_mask_max_epi32(most, valid & ~fari, most, i);
+      most = _mm512_mask_max_epi32(most, valid & ~farj, most, j);
+    }
+    top = _mm512_reduce_max_epi32(most);
+#pragma GCC diagnostic pop
+#else
+    top = 0;
+    for (int k = 0; k < m; ++k) {
+      const std::int32_t i = first[k], j = second[k];
+      fi[k] = i < ff ? (i & std::int32_t(mask_)) : i + off;
+      se[k] = j < ff ? (j & std::int32_t(mask_)) : j + off;
+      top = std::max(top, std::max(i < ff ? i : 0, j < ff ? j : 0));
+    }
+#endif
+    if (std::int64_t(top) - first[0] > std::int64_t(limit_))
+      throw std::logic_error("fast kernel: the pairs of a block span particles " +
+                             std::to_string(first[0]) + " to " + std::to_string(top) +
+                             ", beyond the pair window it was given");
+  }
+  std::size_t of(std::size_t i) const {
+    return i < far_from_ ? (i & mask_) : i - far_from_ + size_;
+  }
+  std::size_t far_from() const {
+    return far_from_;
+  }
+  std::size_t size() const {
+    return size_;
+  }
+
+ private:
+  std::size_t far_from_, size_, mask_, limit_;
+};
+
 // The sums of particles [lo, hi) into the result's arrays (lo a multiple of 8), the
-// accumulators cleared.
-void write_out(Accum* acc, std::size_t lo, std::size_t hi, ForceResult& out) {
+// accumulators cleared. Particles i..i+7 (i a multiple of 8) have slots that follow each other.
+void write_out(Accum* acc, const RingSlots& sl, std::size_t lo, std::size_t hi, ForceResult& out) {
   std::size_t i = lo;
 #if defined(__AVX512F__)
-  for (; i + 8 <= hi; i += 8) unpack8(&acc[i], &out.fx[i], &out.fy[i], &out.tau[i]);
+  for (; i + 8 <= hi; i += 8) unpack8(&acc[sl.of(i)], &out.fx[i], &out.fy[i], &out.tau[i]);
 #endif
   for (; i < hi; ++i) {
-    out.fx[i] = acc[i].fx;
-    out.fy[i] = acc[i].fy;
-    out.tau[i] = acc[i].tau;
-    acc[i] = Accum{0.0, 0.0, 0.0, 0.0};
+    Accum& a = acc[sl.of(i)];
+    out.fx[i] = a.fx;
+    out.fy[i] = a.fy;
+    out.tau[i] = a.tau;
+    a = Accum{0.0, 0.0, 0.0, 0.0};
   }
 }
 
@@ -180,15 +252,22 @@ void write_out(Accum* acc, std::size_t lo, std::size_t hi, ForceResult& out) {
 // back while it is in cache, and the configuration's lines it came from are still there for the
 // caller's pass (ForcesDone). Particles below ahead_ are packed, and a particle beyond ahead_ +
 // kFar (a partner across the box's edge in y) is packed with its chunk alone. Any order of pairs
-// works, and a record packed twice is the same record.
+// works, and a record packed twice is the same record. With a ring (RingSlots) the particles
+// from far_from on are packed first, into their own slots, and the others ahead into the ring,
+// each over the slot of the particle one ring before it, which no later pair reads.
 class RecordPacker {
  public:
-  static constexpr std::size_t kChunk = 64, kFar = 4096;
+  static constexpr std::size_t kChunk = PairWindow::kAlign, kFar = 4096;
 
-  RecordPacker(const Configuration& c, std::vector<ParticleRecord>& records, bool ahead)
-      : c_(c), rec_(records), n_(c.size()) {
-    rec_.resize(n_);
-    if (!ahead) {
+  RecordPacker(const Configuration& c, std::vector<ParticleRecord>& records, bool ahead,
+               const RingSlots* ring = nullptr)
+      : c_(c), rec_(records), n_(c.size()), ring_(ring) {
+    const std::size_t slots = ring ? ring->size() + (n_ - ring->far_from()) : n_;
+    if (rec_.size() < slots) rec_.resize(slots);
+    if (ring) {
+      pack_into(c_, ring->far_from(), n_, &rec_[ring->size()]);
+      end_ = ring->far_from();
+    } else if (!ahead) {
       pack_range(c_, rec_.data(), 0, n_);
       ahead_ = n_;
     } else {
@@ -196,6 +275,14 @@ class RecordPacker {
     }
   }
   const ParticleRecord* data() const { return rec_.data(); }
+
+  // Before the block whose largest index below far_from is top (with a ring).
+  void before_ring(std::int32_t top) {
+    const std::size_t to = std::min(end_, (std::size_t(top) + kChunk) / kChunk * kChunk);
+    for (std::size_t q = ahead_; q < to; q += kChunk)
+      pack_into(c_, q, std::min(end_, q + kChunk), &rec_[ring_->of(q)]);
+    ahead_ = std::max(ahead_, to);
+  }
 
   // Before the m pairs (first[k], second[k]) are gathered.
   void before(const std::int32_t* first, const std::int32_t* second, int m) {
@@ -246,27 +333,22 @@ class RecordPacker {
   const Configuration& c_;
   std::vector<ParticleRecord>& rec_;
   const std::size_t n_;
+  const RingSlots* ring_;
   std::size_t ahead_ = 0;
+  std::size_t end_ = 0;             // with a ring: far_from
   std::vector<unsigned char> far_;  // chunks packed as far ones
 };
 
-}  // namespace
-
-void fast_forces(const Configuration& c, const std::int32_t* first, const std::int32_t* second,
-                 std::size_t npairs, bool extras, bool gaps, ForceResult& out, NearOut* near,
-                 const ForcesDone* done) {
+// The pair loop, with the records and sums where `sl` keeps them (in the ring or not).
+void run_pairs(const Configuration& c, const std::int32_t* first, const std::int32_t* second,
+               std::size_t npairs, bool extras, bool gaps, ForceResult& out, NearOut* near,
+               const ForcesDone* done, bool ring, RingSlots& sl, RecordPacker& packer,
+               std::vector<Accum>& accs) {
   const std::size_t n = c.size();
-  thread_local std::vector<ParticleRecord> records;
-  RecordPacker packer(c, records, done != nullptr);
   const ImageFrame frame(c.box);
   PairLanesIn l;
   PairLanesOut lo;
-  // Every accumulator is +0 after a completed evaluation (write_out clears what it reads): a
-  // pass over them is needed only where the last one stopped early or had another size.
-  thread_local std::vector<Accum> acc;
-  thread_local bool acc_clear = false;
-  if (!acc_clear || acc.size() != n) acc.assign(n, Accum{0.0, 0.0, 0.0, 0.0});
-  acc_clear = false;
+  Accum* acc = accs.data();
   // Particles [0, written) are written out (and handed to done).
   std::size_t written = 0;
   for (std::size_t b = 0; b < npairs; b += kBlock) {
@@ -275,13 +357,22 @@ void fast_forces(const Configuration& c, const std::int32_t* first, const std::i
       // The pairs left have first >= first[b] and second > first: particles below are done.
       const std::size_t upto = std::size_t(first[b]) & ~std::size_t(7);
       if (upto >= written + kForcesDoneSlab) {
-        write_out(acc.data(), written, upto, out);
+        write_out(acc, sl, written, upto, out);
         (*done)(written, upto);
         written = upto;
       }
     }
-    packer.before(first + b, second + b, m);
-    gather_block(packer.data(), first + b, second + b, m, l);
+    // The slots of the block's pairs: their indices but in a ring.
+    const std::int32_t* fi = first + b;
+    const std::int32_t* se = second + b;
+    if (ring) {
+      sl.block(fi, se, m);
+      packer.before_ring(sl.top);
+      fi = sl.fi, se = sl.se;
+    } else {
+      packer.before(fi, se, m);
+    }
+    gather_block(packer.data(), fi, se, m, l);
     if (near) {
       if (extras)
         evaluate_lanes<true, true>(&l, &lo, frame, near->reach);
@@ -301,8 +392,7 @@ void fast_forces(const Configuration& c, const std::int32_t* first, const std::i
         special |= _mm512_cmpneq_pd_mask(_mm512_load_pd(lo.flag + g), _mm512_setzero_pd());
       if (!special) {
         for (int g = 0; g < kBlock; g += 8)
-          scatter8(acc.data(), first + b + g, second + b + g, lo.fx + g, lo.fy + g, lo.ti + g,
-                   lo.tj + g);
+          scatter8(acc, fi + g, se + g, lo.fx + g, lo.fy + g, lo.ti + g, lo.tj + g);
         if (extras) add_extras(lo, first + b, second + b, gaps, out);
         continue;
       }
@@ -333,9 +423,9 @@ void fast_forces(const Configuration& c, const std::int32_t* first, const std::i
       } else if (extras) {
         en = lo.en[k], r = lo.r[k], dx = lo.dx[k], dy = lo.dy[k], touch = lo.touch[k] != 0.0;
       }
-      Accum& ai = acc[i];
+      Accum& ai = acc[fi[k]];
       ai.fx += fx, ai.fy += fy, ai.tau += ti;
-      Accum& aj = acc[j];
+      Accum& aj = acc[se[k]];
       aj.fx -= fx, aj.fy -= fy, aj.tau += tj;
       if (extras && touch) {
         out.energy += en;
@@ -352,9 +442,54 @@ void fast_forces(const Configuration& c, const std::int32_t* first, const std::i
       }
     }
   }
-  write_out(acc.data(), written, n, out);
-  acc_clear = true;
+  write_out(acc, sl, written, n, out);
   if (done) (*done)(written, n);
 }
 
+}  // namespace
+
+void fast_forces(const Configuration& c, const std::int32_t* first, const std::int32_t* second,
+                 std::size_t npairs, bool extras, bool gaps, ForceResult& out, NearOut* near,
+                 const ForcesDone* done) {
+  const std::size_t n = c.size();
+  const PairWindow* w = done ? done->window() : nullptr;
+  const std::size_t ring = w ? ring_slots(n, *w) : 0;
+  thread_local std::vector<ParticleRecord> records;
+  // Every accumulator is +0 after a completed evaluation (write_out clears what it reads): a
+  // pass over them is needed only where the last one stopped early.
+  thread_local std::vector<Accum> acc;
+  thread_local bool acc_clear = false;
+  const std::size_t slots = ring ? ring + (n - w->far_from) : n;
+  if (!acc_clear)
+    acc.assign(std::max(slots, acc.size()), Accum{0.0, 0.0, 0.0, 0.0});
+  else if (acc.size() < slots)
+    acc.resize(slots, Accum{0.0, 0.0, 0.0, 0.0});
+  acc_clear = false;
+  std::size_t whole = 1;
+  while (whole < n) whole *= 2;
+  RingSlots sl = ring ? RingSlots(w->far_from, ring, w->span)
+                      : RingSlots(n, whole, std::numeric_limits<std::int32_t>::max());
+  RecordPacker packer(c, records, done != nullptr, ring ? &sl : nullptr);
+  ring_count += ring != 0;
+  run_pairs(c, first, second, npairs, extras, gaps, out, near, done, ring != 0, sl, packer, acc);
+  acc_clear = true;
+}
+
 }  // namespace sphero::detail
+
+namespace sphero {
+
+std::size_t ring_slots(std::size_t n, const PairWindow& w) {
+  using detail::kRingRoom;
+  if (!w.any() || w.far_from > n || (w.far_from % PairWindow::kAlign != 0 && w.far_from != n))
+    return 0;
+  std::size_t ring = 1024;
+  while (ring < w.span + kRingRoom) ring *= 2;
+  return ring + (n - w.far_from) <= n / 2 ? ring : 0;  // else whole arrays are about as small
+}
+
+long long ring_evaluations() {
+  return detail::ring_count;
+}
+
+}  // namespace sphero

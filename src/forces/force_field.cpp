@@ -1,5 +1,7 @@
 #include "sphero/forces/force_field.hpp"
 
+#include <algorithm>
+
 #include "kernels.hpp"
 #include "sphero/core/error.hpp"
 #include "sphero/forces/pair_lanes.hpp"
@@ -53,6 +55,31 @@ void forces_over(const Configuration& c, const std::int32_t* first, const std::i
 }
 
 }  // namespace
+
+PairWindow pair_window(const std::vector<std::int32_t>& first,
+                       const std::vector<std::int32_t>& second, std::size_t n) {
+  const std::size_t np = std::min(first.size(), second.size());
+  // Partners more than half the particles apart: across the box's edge in y.
+  std::size_t far = n;
+  for (std::size_t p = 0; p < np; ++p) {
+    const std::size_t i = std::size_t(first[p]), j = std::size_t(second[p]);
+    if (j > i + n / 2 && j < far) far = j;
+  }
+  if (far < n) far = far / PairWindow::kAlign * PairWindow::kAlign;
+  PairWindow w;
+  std::size_t span = 0;
+  for (std::size_t b = 0; b < np; b += kPairLanes) {
+    const std::size_t lo = std::size_t(first[b]), e = std::min(np, b + kPairLanes);
+    for (std::size_t p = b; p < e; ++p)
+      for (const std::int32_t q : {first[p], second[p]}) {
+        const std::size_t i = std::size_t(q);
+        if (q < 0 || i >= n || (i < far && i < lo)) return w;  // not ordered
+        if (i < far) span = std::max(span, i - lo);
+      }
+  }
+  w.far_from = far, w.span = span;
+  return w;
+}
 
 void compute_forces(const Configuration& c, const std::vector<std::int32_t>& first,
                     const std::vector<std::int32_t>& second, KernelKind kernel, Extras extras,

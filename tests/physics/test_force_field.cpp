@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "sphero/core/error.hpp"
 #include "sphero/forces/contact.hpp"
 #include "sphero/forces/force_field.hpp"
+#include "sphero/forces/pair_lanes.hpp"
 #include "sphero/geometry/particle_order.hpp"
 #include "sphero/geometry/spine_geometry.hpp"
 
@@ -293,6 +295,124 @@ TEST(ForceField, ForcesDoneHandsOutEveryParticleOnceWithItsFinalForces) {
         }
       }
     }
+  }
+}
+
+// pair_window on lists sorted along the cell grid (N = 6000, as in runs): every index of a block
+// below far_from is within span of the block's first particle, and some index reaches it; every
+// pair whose partners are more than N/2 apart (across the box's edge in y) has its second from
+// far_from on, and one of them lies in the first 64 particles there; far_from is a multiple of 64.
+// Unsorted (random positions) the span is most of the particles and no ring is kept; a list out of
+// order has no window.
+TEST(ForceField, PairWindowBoundsEveryBlockAndSetsApartThePartnersAcrossTheEdge) {
+  for (const double alpha : {0.01, 4.0}) {
+    for (const bool sorted : {true, false}) {
+      Configuration c = dense({alpha, 6000, 108});
+      if (sorted) gather(c, cell_order(c, 0.3));
+      const std::size_t n = c.size();
+      NeighborList nl(0.3);
+      nl.build(c, 0.0);
+      const Pairs& a = nl.first();
+      const Pairs& b = nl.second();
+      const PairWindow w = pair_window(a, b, n);
+      const std::string what = "alpha " + std::to_string(alpha) + (sorted ? ", sorted" : "");
+      ASSERT_TRUE(w.any()) << what;
+      EXPECT_EQ(w.far_from % PairWindow::kAlign, 0u) << what;
+      std::size_t reached = 0;
+      bool edge_near_far_from = false;
+      for (std::size_t p = 0; p < a.size(); ++p) {
+        const std::size_t lo = std::size_t(a[p / kPairLanes * kPairLanes]);
+        for (const std::int32_t q : {a[p], b[p]}) {
+          if (std::size_t(q) >= w.far_from) continue;
+          ASSERT_LE(std::size_t(q) - lo, w.span) << what << ": pair " << p;
+          reached = std::max(reached, std::size_t(q) - lo);
+        }
+        if (std::size_t(b[p]) > std::size_t(a[p]) + n / 2) {
+          ASSERT_GE(std::size_t(b[p]), w.far_from) << what << ": pair " << p;
+          edge_near_far_from |= std::size_t(b[p]) < w.far_from + PairWindow::kAlign;
+        }
+      }
+      EXPECT_EQ(reached, w.span) << what;
+      if (sorted) {
+        EXPECT_TRUE(edge_near_far_from) << what;
+        EXPECT_GT(w.far_from, n - n / 8) << what;
+        EXPECT_LT(w.span, n / 8) << what;
+        EXPECT_GT(ring_slots(n, w), 0u) << what;
+      } else {
+        EXPECT_GT(w.span, n / 4) << what;
+        EXPECT_EQ(ring_slots(n, w), 0u) << what;
+      }
+      Pairs back = a;
+      std::reverse(back.begin(), back.end());
+      EXPECT_FALSE(pair_window(back, b, n).any()) << what;
+    }
+  }
+}
+
+// With the lists' windows the fast kernel keeps its records and sums in a ring of slots (and the
+// particles across the box's edge apart): the bits of the kernel with whole arrays, and of the
+// reference kernel, over the neighbour list and the near list (N = 6000, sorted as in runs),
+// particles handed out as before. Each evaluation follows one of another configuration, so that
+// no slot left from the last can stand in for one not filled. A window that is not the list's
+// stops the evaluation (std::logic_error) when a block leaves it, and the next evaluation is
+// whole.
+TEST(ForceField, ARingOfSlotsChangesNoBit) {
+  for (const double alpha : {0.01, 4.0}) {
+    Configuration c = dense({alpha, 6000, 109});
+    gather(c, cell_order(c, 0.3));
+    Configuration other = c;
+    for (double& x : other.x) x += 0.29;
+    const std::size_t n = c.size();
+    NeighborList nl(0.3);
+    nl.build(c, 0.0);
+    ForceResult ref, whole, scratch;
+    NearList near;
+    near.reach = 0.05;
+    compute_forces(c, nl, KernelKind::Fast, Extras::No, scratch, &near);
+    compute_forces(c, nl, KernelKind::Reference, Extras::Gaps, ref);
+    const PairWindow wl = pair_window(nl.first(), nl.second(), n);
+    const PairWindow wn = pair_window(near.first, near.second, n);
+    for (const int over : {0, 1}) {
+      const std::string what =
+          std::string(over == 0 ? "list" : "near") + ", alpha " + std::to_string(alpha);
+      const PairWindow& w = over == 0 ? wl : wn;
+      ASSERT_GT(ring_slots(n, w), 0u) << what;
+      ForceResult out;
+      std::vector<std::pair<std::size_t, std::size_t>> ranges;
+      std::vector<double> seen(n, std::nan(""));
+      auto record = [&](std::size_t lo, std::size_t hi) {
+        ranges.emplace_back(lo, hi);
+        for (std::size_t i = lo; i < hi; ++i) seen[i] = out.tau[i];
+      };
+      auto ignore = [](std::size_t, std::size_t) {};
+      const ForcesDone in_ring(record, 0, &w), in_whole(record, 0), before(ignore, 0, &w);
+      for (const ForcesDone* done : {&in_whole, &in_ring}) {
+        ranges.clear();
+        compute_forces(other, nl, KernelKind::Fast, Extras::Yes, scratch, nullptr, &before);
+        const long long rings = ring_evaluations();
+        if (over == 0) compute_forces(c, nl, KernelKind::Fast, Extras::Gaps, out, nullptr, done);
+        if (over == 1) compute_forces(c, near, KernelKind::Fast, Extras::Gaps, out, done);
+        EXPECT_EQ(ring_evaluations() - rings, done == &in_ring ? 1 : 0) << what;
+        expect_same_bits(ref, out, what.c_str());
+        if (done == &in_whole) whole = out;
+        expect_same_bits(whole, out, what.c_str());
+        ASSERT_GT(ranges.size(), 4u) << what;
+        EXPECT_EQ(ranges.back().second, n) << what;
+        for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(seen[i], out.tau[i]) << what << ": " << i;
+      }
+    }
+    // Not the list's window: nothing set apart, and no room in a block.
+    PairWindow none_apart;
+    none_apart.far_from = n, none_apart.span = 0;
+    ASSERT_GT(ring_slots(n, none_apart), 0u);
+    auto ignore = [](std::size_t, std::size_t) {};
+    const ForcesDone stale(ignore, 0, &none_apart);
+    ForceResult out;
+    EXPECT_THROW(compute_forces(c, nl, KernelKind::Fast, Extras::No, out, nullptr, &stale),
+                 std::logic_error)
+        << "alpha " << alpha;
+    compute_forces(c, nl, KernelKind::Fast, Extras::Gaps, out);
+    expect_same_bits(ref, out, "after the stale window");
   }
 }
 

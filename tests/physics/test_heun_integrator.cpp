@@ -316,13 +316,16 @@ struct SampledRun {
   DynamicState end;
   ArrayMap sampler;
   long long near_evaluations = 0, takes = 0, builds = 0;
+  long long ring_evaluations = 0;  // of the fast kernel with its scratch in a ring
 };
 SampledRun sampled_run(IntegratorParams p, const Configuration& c, double alpha, int steps) {
   p.gdot = 1e-2;
   HeunIntegrator h(p, c);
   Sampler smp(h.mobility(), p.gdot, alpha, ContactMeasurementOptions{});
+  const long long rings = ring_evaluations();
   for (int s = 0; s < steps; ++s) h.step(s % 10 == 0 ? &smp : nullptr);
   SampledRun r;
+  r.ring_evaluations = ring_evaluations() - rings;
   r.end = h.state();
   smp.save(r.sampler);
   r.near_evaluations = h.near_evaluations();
@@ -374,7 +377,8 @@ TEST(NearList, ChangesNoBitOfARun) {
 // The stages' passes run on slabs of particles from inside the force evaluations
 // (IntegratorParams::slabs_above, ForcesDone) or after them: the same run to the bit, with
 // list builds (and reorders) at both stages, over the near list and the whole list, with samples.
-// N = 5000: several slabs per evaluation, and records packed as the kernel goes.
+// N = 5000: several slabs per evaluation, and the kernel's records and sums in a ring of slots
+// (PairWindow) at every stage.
 TEST(HeunIntegrator, StagesInSlabsChangeNoBitOfARun) {
   for (const double alpha : {0.01, 4.0}) {
     const Configuration c = test::relaxed_configuration(alpha, 0.88, 5000, 79);
@@ -384,6 +388,8 @@ TEST(HeunIntegrator, StagesInSlabsChangeNoBitOfARun) {
     const SampledRun a = sampled_run(off, c, alpha, 400), b = sampled_run(on, c, alpha, 400);
     expect_same_run(a, b, "alpha " + std::to_string(alpha));
     EXPECT_EQ(a.builds, b.builds);
+    EXPECT_EQ(a.ring_evaluations, 0);
+    EXPECT_EQ(b.ring_evaluations, 2 * 400) << "alpha " << alpha;
     EXPECT_GT(a.builds, 3) << "alpha " << alpha;
   }
 }

@@ -123,6 +123,8 @@ class HeunIntegrator {
  private:
   void init_workspace();
   void reorder(const Configuration& by);
+  void list_built();
+  void near_taken();
   void predicted_displacements();
   double near_reach() const;
   void check_finite_for_build(const Configuration& c, const std::vector<double>& dnx,
@@ -147,6 +149,7 @@ class HeunIntegrator {
   bool have_motion_ = false;
   TopTwo next_motion_;
   NearList near_;
+  PairWindow nl_window_, near_window_;  // of the lists as they are
   long long near_evaluations_ = 0;
   double last_step_motion_ = 0;  // the largest motion of a particle in the last step
   ForceResult f1_, f2_;

@@ -42,6 +42,28 @@ struct ForceResult {
 // start-up relaxation's caps), a per-particle minimum that costs more than the rest together.
 enum class Extras { No, Yes, Gaps };
 
+// How far apart the indices of an ordered pair list are, in the fast kernel's blocks of
+// kPairLanes pairs. After a reorder along the cell grid a pair's partners are a row or two of
+// cells apart in index, but for the first rows' partners across the box's edge in y: those (from
+// far_from on, a multiple of kAlign, or n where there are none) are set apart, and every other
+// index of a block is at most `span` above the block's first particle. Computed from the list (a
+// pass over it): valid for that list only, and checked by the kernel block by block.
+struct PairWindow {
+  static constexpr std::size_t kAlign = 64;  // of far_from: the kernel's chunks of records
+  std::size_t far_from = 0;
+  std::size_t span = std::numeric_limits<std::size_t>::max();  // none: not an ordered list
+  bool any() const { return span != std::numeric_limits<std::size_t>::max(); }
+};
+PairWindow pair_window(const std::vector<std::int32_t>& first,
+                       const std::vector<std::int32_t>& second, std::size_t n);
+// The ring of slots (a power of two) the fast kernel keeps for a list of n particles with window
+// w, or 0 where it keeps whole arrays: where the ring and the particles set apart are not well
+// under n.
+std::size_t ring_slots(std::size_t n, const PairWindow& w);
+// Evaluations on this thread so far that kept the fast kernel's scratch in a ring (statistics,
+// tests).
+long long ring_evaluations();
+
 // Called by an evaluation with ranges [lo, hi) of particles that follow each other and cover
 // them all, each as soon as the forces and torques of its particles (out.fx, fy, tau; min_gap
 // too) are final; the sums and the crossing only after the last. A pass over the particles that
@@ -57,21 +79,29 @@ enum class Extras { No, Yes, Gaps };
 // caches anyway), 5-10% faster at 32768 and 12-22% at 65536. It refers to the callable, which
 // must outlive the evaluation and must not evaluate forces itself (the kernel's workspace is in
 // use).
+// With the pair window of the list evaluated (pair_window; ring_slots says where it serves), the
+// kernel keeps its records and sums in a ring of slots a few thousand particles long, plus slots
+// for the particles from window.far_from on, instead of arrays over all particles (the same
+// bits): at N = 65536 those arrays are 96 bytes a particle of traffic to memory. A block of pairs
+// beyond the window (not the list's) stops the evaluation with std::logic_error.
 class ForcesDone {
  public:
   static constexpr std::size_t kDefaultAbove = 16384;
   template <class F, class = std::enable_if_t<!std::is_same_v<std::decay_t<F>, ForcesDone>>>
-  explicit ForcesDone(F& f, std::size_t above = kDefaultAbove)
+  explicit ForcesDone(F& f, std::size_t above = kDefaultAbove, const PairWindow* window = nullptr)
       : obj_(&f),
         call_([](void* o, std::size_t lo, std::size_t hi) { (*static_cast<F*>(o))(lo, hi); }),
-        above_(above) {}
+        above_(above),
+        window_(window) {}
   void operator()(std::size_t lo, std::size_t hi) const { call_(obj_, lo, hi); }
   std::size_t above() const { return above_; }
+  const PairWindow* window() const { return window_; }
 
  private:
   void* obj_;
   void (*call_)(void*, std::size_t, std::size_t);
   std::size_t above_;
+  const PairWindow* window_;
 };
 inline constexpr std::size_t kForcesDoneSlab = 512;
 

@@ -93,15 +93,20 @@ inline void pack8(const double* x, const double* y, const double* ux, const doub
 #endif
 }  // namespace lane_gather
 
-// The records of particles [lo, hi) of c into out[lo, hi) (lo a multiple of 8 for the transpose).
-inline void pack_range(const Configuration& c, ParticleRecord* out, std::size_t lo,
-                       std::size_t hi) {
+// The records of particles [lo, hi) of c into to[0, hi - lo).
+inline void pack_into(const Configuration& c, std::size_t lo, std::size_t hi, ParticleRecord* to) {
   std::size_t i = lo;
 #if defined(__AVX512F__)
   for (; i + 8 <= hi; i += 8)
-    lane_gather::pack8(&c.x[i], &c.y[i], &c.ux[i], &c.uy[i], &c.A[i], &c.R[i], &out[i]);
+    lane_gather::pack8(&c.x[i], &c.y[i], &c.ux[i], &c.uy[i], &c.A[i], &c.R[i], &to[i - lo]);
 #endif
-  for (; i < hi; ++i) out[i] = {c.x[i], c.y[i], c.ux[i], c.uy[i], c.A[i], c.R[i], 0.0, 0.0};
+  for (; i < hi; ++i) to[i - lo] = {c.x[i], c.y[i], c.ux[i], c.uy[i], c.A[i], c.R[i], 0.0, 0.0};
+}
+
+// The records of particles [lo, hi) of c into out[lo, hi).
+inline void pack_range(const Configuration& c, ParticleRecord* out, std::size_t lo,
+                       std::size_t hi) {
+  pack_into(c, lo, hi, out + lo);
 }
 
 // The records of every particle of c.
