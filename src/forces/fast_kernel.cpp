@@ -164,10 +164,10 @@ inline void append_near(const PairLanesOut& lo, const std::int32_t* fi, const st
   near.count = q;
 }
 
-// What a ring needs beyond a window's span: room for the particles not yet written out (the
-// slab and the 8 of a transpose) and for the chunk of records packed ahead.
 thread_local long long ring_count = 0;  // ring_evaluations()
 
+// What a ring needs beyond a window's span: room for the particles not yet written out (the
+// slab and the 8 of a transpose) and for the chunk of records packed ahead.
 constexpr std::size_t kRingRoom = kForcesDoneSlab + 8 + PairWindow::kAlign + 8;
 
 // Where a particle's record and sums are during an evaluation: in a ring of `size` slots (a

@@ -1,6 +1,9 @@
 #include "sphero/forces/force_field.hpp"
 
 #include <algorithm>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 #include "kernels.hpp"
 #include "sphero/core/error.hpp"
@@ -58,26 +61,69 @@ void forces_over(const Configuration& c, const std::int32_t* first, const std::i
 
 PairWindow pair_window(const std::vector<std::int32_t>& first,
                        const std::vector<std::int32_t>& second, std::size_t n) {
-  const std::size_t np = std::min(first.size(), second.size());
-  // Partners more than half the particles apart: across the box's edge in y.
-  std::size_t far = n;
-  for (std::size_t p = 0; p < np; ++p) {
-    const std::size_t i = std::size_t(first[p]), j = std::size_t(second[p]);
-    if (j > i + n / 2 && j < far) far = j;
-  }
-  if (far < n) far = far / PairWindow::kAlign * PairWindow::kAlign;
   PairWindow w;
-  std::size_t span = 0;
-  for (std::size_t b = 0; b < np; b += kPairLanes) {
-    const std::size_t lo = std::size_t(first[b]), e = std::min(np, b + kPairLanes);
-    for (std::size_t p = b; p < e; ++p)
-      for (const std::int32_t q : {first[p], second[p]}) {
-        const std::size_t i = std::size_t(q);
-        if (q < 0 || i >= n || (i < far && i < lo)) return w;  // not ordered
-        if (i < far) span = std::max(span, i - lo);
-      }
+  const std::size_t np = std::min(first.size(), second.size());
+  if (n > std::size_t(std::numeric_limits<std::int32_t>::max())) return w;
+  const std::int32_t* f = first.data();
+  const std::int32_t* s = second.data();
+  // Branch-free loops that vectorise (at a take this runs over the new near list: one pass of
+  // 8 bytes a pair). Partners more than half the particles apart: across the box's edge in y.
+  const std::int32_t nn = std::int32_t(n), half = nn / 2;
+  std::int32_t far = nn, bad = 0;
+  for (std::size_t p = 0; p < np; ++p) {
+    far = std::min(far, s[p] - f[p] > half ? s[p] : nn);
+    bad |= (f[p] < 0) | (s[p] < 0) | (f[p] >= nn) | (s[p] >= nn);
   }
-  w.far_from = far, w.span = span;
+  if (bad) return w;
+  if (far < nn) far = far / std::int32_t(PairWindow::kAlign) * std::int32_t(PairWindow::kAlign);
+  std::int32_t span = 0;
+  // The indices below far of pairs [0, m) of a block: largest and smallest (a fixed count for
+  // whole blocks, so that the loop vectorises).
+  const auto extent = [far, nn](const std::int32_t* bf, const std::int32_t* bs, std::size_t m,
+                                std::int32_t& top, std::int32_t& low) {
+    top = 0, low = nn;
+    for (std::size_t k = 0; k < m; ++k) {
+      top = std::max(top, std::max(bf[k] < far ? bf[k] : 0, bs[k] < far ? bs[k] : 0));
+      low = std::min(low, std::min(bf[k] < far ? bf[k] : nn, bs[k] < far ? bs[k] : nn));
+    }
+  };
+  std::size_t b = 0;
+#if defined(__AVX512F__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12, inside the intrinsics
+  // Whole blocks 16 lanes at a time, the largest span and any index below its block's first
+  // kept per lane (no reduction per block).
+  static_assert(kPairLanes % 16 == 0, "blocks of whole vectors");
+  const __m512i vfar = _mm512_set1_epi32(far), vnn = _mm512_set1_epi32(nn);
+  __m512i most = _mm512_setzero_si512();
+  __mmask16 below = 0;
+  for (; b + kPairLanes <= np; b += kPairLanes) {
+    const __m512i lo = _mm512_set1_epi32(f[b]);
+    __m512i top = _mm512_setzero_si512(), low = vnn;
+    for (std::size_t g = 0; g < std::size_t(kPairLanes); g += 16) {
+      const __m512i vf = _mm512_loadu_si512(f + b + g), vs = _mm512_loadu_si512(s + b + g);
+      const __mmask16 mf = _mm512_cmplt_epi32_mask(vf, vfar),
+                      ms = _mm512_cmplt_epi32_mask(vs, vfar);
+      top = _mm512_mask_max_epi32(_mm512_mask_max_epi32(top, mf, top, vf), ms, top, vs);
+      low = _mm512_mask_min_epi32(_mm512_mask_min_epi32(low, mf, low, vf), ms, low, vs);
+    }
+    most = _mm512_max_epi32(most, _mm512_sub_epi32(top, lo));
+    below |= _mm512_cmplt_epi32_mask(low, lo);
+  }
+  if (below) return w;  // not ordered
+  span = _mm512_reduce_max_epi32(most);
+#pragma GCC diagnostic pop
+#endif
+  for (; b < np; b += kPairLanes) {
+    std::int32_t top, low;
+    if (b + kPairLanes <= np)
+      extent(f + b, s + b, kPairLanes, top, low);
+    else
+      extent(f + b, s + b, np - b, top, low);
+    if (low < f[b]) return w;  // not ordered
+    span = std::max(span, top - f[b]);
+  }
+  w.far_from = std::size_t(far), w.span = std::size_t(span);
   return w;
 }
 

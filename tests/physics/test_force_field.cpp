@@ -302,8 +302,8 @@ TEST(ForceField, ForcesDoneHandsOutEveryParticleOnceWithItsFinalForces) {
 // below far_from is within span of the block's first particle, and some index reaches it; every
 // pair whose partners are more than N/2 apart (across the box's edge in y) has its second from
 // far_from on, and one of them lies in the first 64 particles there; far_from is a multiple of 64.
-// Unsorted (random positions) the span is most of the particles and no ring is kept; a list out of
-// order has no window.
+// Unsorted (random positions) the span is most of the particles and no ring is kept; a list whose
+// block starts with a pair that is not its lowest has no window.
 TEST(ForceField, PairWindowBoundsEveryBlockAndSetsApartThePartnersAcrossTheEdge) {
   for (const double alpha : {0.01, 4.0}) {
     for (const bool sorted : {true, false}) {
@@ -342,9 +342,13 @@ TEST(ForceField, PairWindowBoundsEveryBlockAndSetsApartThePartnersAcrossTheEdge)
         EXPECT_GT(w.span, n / 4) << what;
         EXPECT_EQ(ring_slots(n, w), 0u) << what;
       }
-      Pairs back = a;
-      std::reverse(back.begin(), back.end());
-      EXPECT_FALSE(pair_window(back, b, n).any()) << what;
+      // Out of order within the first block (with AVX-512 a whole block is checked 16 lanes at
+      // a time, elsewhere pair by pair).
+      Pairs fa = a, sb = b;
+      std::reverse(fa.begin(), fa.begin() + kPairLanes);
+      std::reverse(sb.begin(), sb.begin() + kPairLanes);
+      ASSERT_NE(fa[0], a[0]) << what;
+      EXPECT_FALSE(pair_window(fa, sb, n).any()) << what;
     }
   }
 }

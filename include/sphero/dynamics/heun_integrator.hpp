@@ -8,7 +8,8 @@
 // when it does not: the same bits as over the whole neighbour list, over fewer pairs. Above
 // IntegratorParams::slabs_above particles each stage's pass over the particles runs on each slab
 // of them as the force evaluation finishes it (ForcesDone, forces/force_field.hpp), while its
-// data are in cache.
+// data are in cache; the evaluation then keeps its scratch in a ring of slots, by the window of
+// the list it runs over (PairWindow: worked out after each build and take).
 //
 // Particle order. The arrays are kept in an internal order, sorted along the cell grid
 // (geometry/particle_order.hpp) at the start and at every neighbour-list build (at either stage;
