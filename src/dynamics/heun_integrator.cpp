@@ -170,6 +170,9 @@ inline std::uint64_t motion_bits(double sx, double sy, double A, double angle) {
 // displacements themselves.
 constexpr double kStepRounding = 1e-11;
 
+// Particles a pass takes at a time: their motions stay in a buffer in the first-level cache.
+constexpr std::size_t kMotionChunk = 1024;
+
 // A particle's 1/Area, 1/(I Area) and e in a pass: from the arrays, or (kByKind) from its kind's
 // entry in the table (Mobility::kind), the same bits with 4 bytes streamed instead of 24.
 template <bool kByKind>
@@ -414,20 +417,26 @@ void HeunIntegrator::step(StepObserver* obs) {
   const bool by_kind = p_.mobility_kinds && mob_.by_kind();
   TopTwo pm;          // the two largest motions at the predictor
   double t_pass = 0;  // of the passes run inside an evaluation
-  auto pass1 = [&](std::size_t lo, std::size_t hi) {
+  // The passes take each particle's motion into a buffer of kMotionChunk, whose two largest are
+  // kept: no array of motions goes to memory (the rare fix-ups below recompute them all).
+  alignas(64) double mot[kMotionChunk];
+  auto pass1 = [&](std::size_t from, std::size_t to) {
     Clock c(times_ != nullptr);
-    std::uint64_t m = 0;
-    const std::int32_t* kind = by_kind ? mob_.kind.data() + lo : nullptr;
-    auto pass = by_kind ? stage1<true> : stage1<false>;
-    flags |=
-        pass(hi - lo, dt, gdot, cfg_.x.data() + lo, cfg_.y.data() + lo, cfg_.ux.data() + lo,
-             cfg_.uy.data() + lo, cfg_.A.data() + lo, dnx_.data() + lo, dny_.data() + lo,
-             f1_.fx.data() + lo, f1_.fy.data() + lo, f1_.tau.data() + lo, mob_.inv_area.data() + lo,
-             mob_.inv_inertia_area.data() + lo, mob_.anisotropy.data() + lo, kind, mob_.kinds,
-             ref.ux.data() + lo, ref.uy.data() + lo, pred_.x.data() + lo, pred_.y.data() + lo,
-             pred_.ux.data() + lo, pred_.uy.data() + lo, motion_.data() + lo, m);
-    most = m > most ? m : most;
-    pm = merge(pm, top_two(motion_.data() + lo, hi - lo));  // while the motions are in cache
+    for (std::size_t lo = from; lo < to; lo += kMotionChunk) {
+      const std::size_t hi = std::min(to, lo + kMotionChunk);
+      std::uint64_t m = 0;
+      const std::int32_t* kind = by_kind ? mob_.kind.data() + lo : nullptr;
+      auto pass = by_kind ? stage1<true> : stage1<false>;
+      flags |= pass(hi - lo, dt, gdot, cfg_.x.data() + lo, cfg_.y.data() + lo, cfg_.ux.data() + lo,
+                    cfg_.uy.data() + lo, cfg_.A.data() + lo, dnx_.data() + lo, dny_.data() + lo,
+                    f1_.fx.data() + lo, f1_.fy.data() + lo, f1_.tau.data() + lo,
+                    mob_.inv_area.data() + lo, mob_.inv_inertia_area.data() + lo,
+                    mob_.anisotropy.data() + lo, kind, mob_.kinds, ref.ux.data() + lo,
+                    ref.uy.data() + lo, pred_.x.data() + lo, pred_.y.data() + lo,
+                    pred_.ux.data() + lo, pred_.uy.data() + lo, mot, m);
+      most = m > most ? m : most;
+      pm = merge(pm, top_two(mot, hi - lo));
+    }
     c.lap(&t_pass);
   };
   // In slabs or once, after the evaluation.
@@ -449,12 +458,11 @@ void HeunIntegrator::step(StepObserver* obs) {
   if (obs || flags) compute_rates(cfg_, f1_, mob_, gdot, k1_);
   if (flags & kBad) nonfinite_error(cfg_, dnx_, dny_, k1_, 1);
   if (flags & kBigAngle) {
-    // The rotations beyond the polynomial's range redone, with their motions.
+    // The rotations beyond the polynomial's range redone, and every motion as stage1 has it.
     predicted_displacements();
     for (std::size_t i = 0; i < n; ++i) {
       const double a = dt * k1_.w[i];  // as in stage1
-      if (std::abs(a) < 0.05) continue;
-      rotated(cfg_.ux[i], cfg_.uy[i], a, pred_.ux[i], pred_.uy[i]);
+      if (!(std::abs(a) < 0.05)) rotated(cfg_.ux[i], cfg_.uy[i], a, pred_.ux[i], pred_.uy[i]);
       motion_[i] =
           motion(pdnx_[i], pdny_[i], cfg_.A[i], pred_.ux[i], pred_.uy[i], ref.ux[i], ref.uy[i]);
     }
@@ -471,6 +479,7 @@ void HeunIntegrator::step(StepObserver* obs) {
   // step streams one copy of them.
   pred_.A.swap(cfg_.A);
   pred_.R.swap(cfg_.R);
+  predictor_motions_ = pm;
   if (nl_.bound_reached(pm.m1, pm.m2, strain_pred)) {
     predicted_displacements();
     check_finite_for_build(pred_, pdnx_, pdny_, 2);
@@ -494,21 +503,24 @@ void HeunIntegrator::step(StepObserver* obs) {
   const NeighborList::Reference& ref2 = nl_.reference();
   most = 0, flags = 0, t_pass = 0;
   next_motion_ = TopTwo{};
-  auto pass2 = [&](std::size_t lo, std::size_t hi) {
+  auto pass2 = [&](std::size_t from, std::size_t to) {
     Clock c(times_ != nullptr);
-    std::uint64_t m = 0;
-    const std::int32_t* kind = by_kind ? mob_.kind.data() + lo : nullptr;
-    auto pass = by_kind ? stage2<true> : stage2<false>;
-    flags |= pass(hi - lo, 0.5 * dt, gdot, pred_.box.L, pred_.y.data() + lo, pred_.ux.data() + lo,
-                  pred_.uy.data() + lo, pred_.A.data() + lo, f1_.fx.data() + lo, f1_.fy.data() + lo,
-                  f1_.tau.data() + lo, f2_.fx.data() + lo, f2_.fy.data() + lo, f2_.tau.data() + lo,
-                  mob_.inv_area.data() + lo, mob_.inv_inertia_area.data() + lo,
-                  mob_.anisotropy.data() + lo, kind, mob_.kinds, ref2.ux.data() + lo,
-                  ref2.uy.data() + lo, cfg_.ux.data() + lo, cfg_.uy.data() + lo, cfg_.x.data() + lo,
-                  cfg_.y.data() + lo, cfg_.theta.data() + lo, dnx_.data() + lo, dny_.data() + lo,
-                  motion_.data() + lo, m);
-    most = m > most ? m : most;
-    next_motion_ = merge(next_motion_, top_two(motion_.data() + lo, hi - lo));
+    for (std::size_t lo = from; lo < to; lo += kMotionChunk) {
+      const std::size_t hi = std::min(to, lo + kMotionChunk);
+      std::uint64_t m = 0;
+      const std::int32_t* kind = by_kind ? mob_.kind.data() + lo : nullptr;
+      auto pass = by_kind ? stage2<true> : stage2<false>;
+      flags |= pass(hi - lo, 0.5 * dt, gdot, pred_.box.L, pred_.y.data() + lo, pred_.ux.data() + lo,
+                    pred_.uy.data() + lo, pred_.A.data() + lo, f1_.fx.data() + lo,
+                    f1_.fy.data() + lo, f1_.tau.data() + lo, f2_.fx.data() + lo, f2_.fy.data() + lo,
+                    f2_.tau.data() + lo, mob_.inv_area.data() + lo,
+                    mob_.inv_inertia_area.data() + lo, mob_.anisotropy.data() + lo, kind,
+                    mob_.kinds, ref2.ux.data() + lo, ref2.uy.data() + lo, cfg_.ux.data() + lo,
+                    cfg_.uy.data() + lo, cfg_.x.data() + lo, cfg_.y.data() + lo,
+                    cfg_.theta.data() + lo, dnx_.data() + lo, dny_.data() + lo, mot, m);
+      most = m > most ? m : most;
+      next_motion_ = merge(next_motion_, top_two(mot, hi - lo));
+    }
     c.lap(&t_pass);
   };
   const ForcesDone done2(pass2, p_.slabs_above, near2 ? &near_window_ : &nl_window_);
@@ -545,10 +557,10 @@ void HeunIntegrator::step(StepObserver* obs) {
       std::fill(pdny_.begin(), pdny_.end(), 0.0);
       nonfinite_error(pred_, pdnx_, pdny_, k2_, 2);
     }
-    // The rotations beyond the polynomial's range redone, with their motions.
+    // The rotations beyond the polynomial's range redone, and every motion as stage2 has it.
     for (std::size_t i = 0; i < n; ++i) {
-      if (std::abs(angle[i]) < 0.05) continue;
-      rotated(cfg_.ux[i], cfg_.uy[i], angle[i], pred_.ux[i], pred_.uy[i]);
+      if (!(std::abs(angle[i]) < 0.05))
+        rotated(cfg_.ux[i], cfg_.uy[i], angle[i], pred_.ux[i], pred_.uy[i]);
       motion_[i] =
           motion(dnx_[i], dny_[i], pred_.A[i], pred_.ux[i], pred_.uy[i], ref2.ux[i], ref2.uy[i]);
     }

@@ -202,6 +202,103 @@ TEST(FusedStep, LargeRotationsAreExactAndTheirMotionsCount) {
   EXPECT_GT(big, 1000);
 }
 
+// The list checks see every particle's motion (NeighborList's m_i: the non-affine displacement
+// since the build plus the sweep of the spine tips), worked out here from the stages' own states:
+// at the predictor from the reference kernel's stage-1 forces, at the step's end from the state
+// it leaves; the two largest, bit for bit. At gdot = 5 a rod's angle in a stage is about
+// 0.05 (1 - e cos 2 theta): some rotate beyond the polynomial's range and others not, so the
+// passes and their fix-ups (which recompute every motion) both count. N = 3000, with the passes
+// in slabs inside the evaluations and after them.
+TEST(FusedStep, TheListChecksSeeEveryParticlesMotion) {
+  const auto motion = [](double dx, double dy, double A, double ux, double uy, double rx,
+                         double ry) {
+    const double ex = ux - rx, ey = uy - ry;
+    return std::sqrt(dx * dx + dy * dy) + A * std::sqrt(ex * ex + ey * ey);
+  };
+  const auto top = [](std::vector<double> m) {
+    std::sort(m.begin(), m.end(), std::greater<double>());
+    return TopTwo{m[0], m[1]};
+  };
+  for (const bool planted : {false, true})
+    for (const std::size_t above : {std::size_t(0), std::numeric_limits<std::size_t>::max()}) {
+      const Configuration c = dense(1.0, 0.1, 3000, 13);
+      const std::size_t n = c.size();
+      IntegratorParams p;
+      p.gdot = 5;
+      p.slabs_above = above;
+      // Planted: a rod along the flow (its angle well inside the polynomial's range) starts with a
+      // displacement of 0.12 since the build, so that the largest motion is one that only the
+      // fix-up's recomputation of every motion gets right.
+      DynamicState start = HeunIntegrator(p, c).state();
+      if (planted) {
+        std::size_t k = 0;
+        while (std::cos(2 * start.config.theta[k]) < 0.95) ++k;
+        start.dnx[k] = 0.12;
+      }
+      HeunIntegrator h(p, start);
+      Configuration c1, c2;
+      NeighborList::Reference ref1, ref2;
+      long long b1 = 0, b2 = 0;
+      ForceResult f1;
+      h.set_stage_hook(
+          [&](const Configuration& cfg, const NeighborList& nl, const NearList*, int stage) {
+            if (stage == 1) {
+              c1 = cfg, ref1 = nl.reference(), b1 = nl.builds();
+              compute_forces(cfg, nl, KernelKind::Reference, Extras::No, f1);
+            } else {
+              c2 = cfg, ref2 = nl.reference(), b2 = nl.builds();
+            }
+          });
+      long long big = 0, checked = 0;
+      double first_at_pred = 0;  // the list is built at every predictor: dg r_c is above the skin
+      for (int s = 0; s < (planted ? 3 : 30); ++s) {  // strain 3 (at 3.5 two rods cross)
+        const DynamicState before = h.state();
+        const Configuration before_u = h.user_configuration();
+        const long long builds = h.list_builds();
+        h.step();
+        const bool built1 = b1 > builds, built2 = b2 > b1;
+        if (built1 && built2) continue;  // the order between the stages is not seen here
+        // Where the predictor's list was built (and the particles sorted), c2's index k is c1's
+        // index at[k].
+        std::vector<std::size_t> at(n);
+        std::vector<std::size_t> was(n);
+        for (std::size_t j = 0; j < n; ++j) was[std::size_t(before.order[j])] = j;
+        for (std::size_t k = 0; k < n; ++k) at[k] = built2 ? was[std::size_t(h.order()[k])] : k;
+        const Mobility mob = Mobility::of(c1);
+        std::vector<double> m(n);
+        for (std::size_t k = 0; k < n; ++k) {
+          const std::size_t j = at[k];
+          const double dx = (built1 ? 0.0 : before.dnx[j]) + p.dt * f1.fx[j] * mob.inv_area[j];
+          const double dy = (built1 ? 0.0 : before.dny[j]) + p.dt * f1.fy[j] * mob.inv_area[j];
+          m[k] = motion(dx, dy, c1.A[j], c2.ux[k], c2.uy[k], ref1.ux[j], ref1.uy[j]);
+        }
+        const TopTwo at_pred = top(m), seen = h.predictor_motions();
+        if (s == 0) first_at_pred = seen.m1;
+        EXPECT_EQ(at_pred.m1, seen.m1) << "step " << s;
+        EXPECT_EQ(at_pred.m2, seen.m2) << "step " << s;
+        const DynamicState after = h.state();
+        const Configuration& f = after.config;
+        for (std::size_t i = 0; i < n; ++i)
+          m[i] =
+              motion(after.dnx[i], after.dny[i], f.A[i], f.ux[i], f.uy[i], ref2.ux[i], ref2.uy[i]);
+        const TopTwo at_end = top(m), next = h.step_motions();
+        EXPECT_EQ(at_end.m1, next.m1) << "step " << s;
+        EXPECT_EQ(at_end.m2, next.m2) << "step " << s;
+        ++checked;
+        const Configuration after_u = h.user_configuration();
+        for (std::size_t i = 0; i < n; ++i)
+          big += std::abs(after_u.theta[i] - before_u.theta[i]) >= 0.05;
+      }
+      EXPECT_GT(checked, planted ? 2 : 20) << above;
+      std::cout << big << " rotations beyond the polynomial in " << checked << " steps\n";
+      EXPECT_GT(big, 100 * checked) << above;
+      EXPECT_LT(big, (n - 100) * checked) << above;
+      if (planted) {
+        EXPECT_GT(first_at_pred, 0.12) << above;
+      }
+    }
+}
+
 // --- (c) ---------------------------------------------------------------------------------------
 
 TEST(Reorder, StartInUserLabelsIsTheStartBitForBit) {

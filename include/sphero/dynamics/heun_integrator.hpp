@@ -112,6 +112,10 @@ class HeunIntegrator {
   const NearList& near_list() const { return near_; }
   // Force evaluations over the near list since construction (statistics, tests).
   long long near_evaluations() const { return near_evaluations_; }
+  // The two largest motions since the list's build (NeighborList's m_i) that the last step's
+  // list checks saw: at the predictor, and at its end (for the next step's first check).
+  TopTwo predictor_motions() const { return predictor_motions_; }
+  TopTwo step_motions() const { return next_motion_; }
 
   // Test hook: called before each force evaluation with the stage's configuration (1 or 2), the
   // neighbour list and, where the stage's forces run over it, the near list (else nullptr).
@@ -149,6 +153,7 @@ class HeunIntegrator {
   // previous step's corrector loop (not valid after construction).
   bool have_motion_ = false;
   TopTwo next_motion_;
+  TopTwo predictor_motions_;
   NearList near_;
   PairWindow nl_window_, near_window_;  // of the lists as they are
   long long near_evaluations_ = 0;
