@@ -71,14 +71,13 @@ PairWindow pair_window(const std::vector<std::int32_t>& first,
   const std::int32_t nn = std::int32_t(n), half = nn / 2;
   std::int32_t far = nn, bad = 0;
   for (std::size_t p = 0; p < np; ++p) {
-    far = std::min(far, s[p] - f[p] > half ? s[p] : nn);
+    far = std::min(far, std::int64_t(s[p]) - f[p] > half ? s[p] : nn);  // no overflow on bad input
     bad |= (f[p] < 0) | (s[p] < 0) | (f[p] >= nn) | (s[p] >= nn);
   }
   if (bad) return w;
   if (far < nn) far = far / std::int32_t(PairWindow::kAlign) * std::int32_t(PairWindow::kAlign);
   std::int32_t span = 0;
-  // The indices below far of pairs [0, m) of a block: largest and smallest (a fixed count for
-  // whole blocks, so that the loop vectorises).
+  // The indices below far of pairs [0, m) of a block: largest and smallest.
   const auto extent = [far, nn](const std::int32_t* bf, const std::int32_t* bs, std::size_t m,
                                 std::int32_t& top, std::int32_t& low) {
     top = 0, low = nn;
@@ -116,10 +115,7 @@ PairWindow pair_window(const std::vector<std::int32_t>& first,
 #endif
   for (; b < np; b += kPairLanes) {
     std::int32_t top, low;
-    if (b + kPairLanes <= np)
-      extent(f + b, s + b, kPairLanes, top, low);
-    else
-      extent(f + b, s + b, np - b, top, low);
+    extent(f + b, s + b, std::min<std::size_t>(kPairLanes, np - b), top, low);
     if (low < f[b]) return w;  // not ordered
     span = std::max(span, top - f[b]);
   }

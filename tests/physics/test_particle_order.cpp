@@ -250,7 +250,9 @@ TEST(FusedStep, TheListChecksSeeEveryParticlesMotion) {
             }
           });
       long long big = 0, checked = 0;
-      double first_at_pred = 0;  // the list is built at every predictor: dg r_c is above the skin
+      // Only the first predictor has the planted displacement: the list is rebuilt at every
+      // predictor here (dg r_c is above the skin), which starts the displacements afresh.
+      double first_at_pred = 0;
       for (int s = 0; s < (planted ? 3 : 30); ++s) {  // strain 3 (at 3.5 two rods cross)
         const DynamicState before = h.state();
         const Configuration before_u = h.user_configuration();
