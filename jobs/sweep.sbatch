@@ -236,7 +236,17 @@ while :; do
   code=$?
   kill -0 "$child" 2>/dev/null || break # wait returned for a trapped signal: wait again
 done
-trap - USR1 TERM
+# A signal from here on finds the sweep ended: noted, so that it cannot kill this shell (the
+# default for USR1) before the outcome is logged and the job requeued. SLURM may send the
+# limit's USR1 up to 60 s earlier than asked (sbatch --signal), so it can come just after a
+# sweep that finished in time.
+# shellcheck disable=SC2317 # called from the traps
+late_signal() {
+  say "$1 received after the sweep ended: nothing to pass on"
+  if [ "$1" = TERM ]; then signalled=${signalled:-TERM}; fi
+}
+trap 'late_signal USR1' USR1
+trap 'late_signal TERM' TERM
 
 elapsed=$(($(date +%s) - started))
 took=$(printf '%dh%02dm%02ds' $((elapsed / 3600)) $((elapsed % 3600 / 60)) $((elapsed % 60)))

@@ -8,6 +8,8 @@
 #   chain    the same sweep continued by successor jobs (SPHERO_RESUBMIT=chain) under srun;
 #   bad      an options file with a typo: exit 1, the reason in the log, no requeue;
 #   stall    a "sweep" that stops at once without touching a task file: three runs, then it stops;
+#   late     a "sweep" that finishes, then USR1 while the job reads the archive (SLURM may send
+#            the limit's signal up to 60 s early): the job logs it and still completes;
 #   failed   an archive with a task whose checkpoint is damaged: exit 3, the task named;
 #   task     jobs/run_task.sbatch, the one-task script, still runs a task.
 # The archives of small, array (merged), requeue and chain must equal, bit for bit (apart from
@@ -104,7 +106,7 @@ same_archives() { # same_archives NAME A B
 }
 
 small=$jobs/examples/small.opts
-mkdir -p "$scratch"/{ref,small,array,requeue,chain,bad,stall,failed,task}
+mkdir -p "$scratch"/{ref,small,array,requeue,chain,bad,stall,late,failed,task}
 
 # ---- the sweep longer than a one-minute limit -------------------------------------------------
 # SLURM checks limits every 30 s: with --time=1 --signal=B:USR1@30 the signal comes at most about
@@ -180,6 +182,14 @@ printf '#!/bin/sh\necho "a stand-in for sphero-sweep that stops at once, as if s
 chmod +x stuck
 stall_id=$(SPHERO_SWEEP=$PWD/stuck sbatch --parsable -n 2 "$jobs/sweep.sbatch" "$small")
 
+cd "$scratch/late" || exit 1
+printf '#!/bin/sh\necho "a stand-in for sphero-sweep that finishes at once"\nexit 0\n' >finished
+# shellcheck disable=SC2016 # $SLURM_JOB_ID is the job's, expanded when the stand-in runs
+printf '#!/bin/sh\ntrap "" USR1\nscancel --batch --signal=USR1 "$SLURM_JOB_ID"\nsleep 2\necho "2 finished, 0 failed, 0 to run"\n' >show
+chmod +x finished show
+late_id=$(SPHERO_SWEEP=$PWD/finished SPHERO_ARCHIVE_TOOL=$PWD/show sbatch --parsable -n 2 \
+  "$jobs/sweep.sbatch" "$small")
+
 cd "$scratch/failed" || exit 1
 "$SPHERO_SWEEP" -options_file "$small" -max_hours 1e-9 >setup.log 2>&1 # the archive, nothing run
 echo "not a checkpoint" >small.h5.tasks/a1_p0.8_g0.01_s1.h5.chk
@@ -189,7 +199,7 @@ cd "$scratch/task" || exit 1
 task_id=$(SPHERO_RUN=$SPHERO_RUN_PROGRAM sbatch --parsable "$jobs/run_task.sbatch" -N 64 -alpha 1 \
   -phi 0.8 -gdot 1e-2 -strain 1 -transient 0.2 -sample_every 0.02 -block_samples 8 -output task.h5)
 
-ids="$requeue_id $chain_id $small_id $array_id $merge_id $bad_id $stall_id $failed_id $task_id"
+ids="$requeue_id $chain_id $small_id $array_id $merge_id $bad_id $stall_id $late_id $failed_id $task_id"
 case " $ids " in *"  "*)
   fail "a submission gave no job id ($ids); see $scratch/*/submit.out"
   exit 1
@@ -266,6 +276,11 @@ check_job bad "$bad_id" FAILED 1:0 0
 check_log bad "slurm-$bad_id.out" "unknown option -alphaa"
 check_log bad "slurm-$bad_id.out" "stopping: sphero-sweep refused the options or files"
 check_no_job_line bad "slurm-$bad_id.out" "requeueing"
+
+cd "$scratch/late" || exit 1
+check_job late "$late_id" COMPLETED 0:0 0
+check_log late "slurm-$late_id.out" "USR1 received after the sweep ended: nothing to pass on"
+check_log late "slurm-$late_id.out" "done: the sweep is complete (2 finished, 0 failed, 0 to run)"
 
 cd "$scratch/stall" || exit 1
 check_job stall "$stall_id" FAILED 75:0 2
