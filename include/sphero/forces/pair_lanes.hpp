@@ -31,7 +31,28 @@ struct PairLanesOut {
   alignas(64) double near[kPairLanes];
 };
 
-// Separate input and output behind restrict pointers: the compiler then vectorises the loop
+// What the first half of the closest approach (SpineApproach::candidates) leaves for the second,
+// lane by lane: the nearest image too.
+struct ApproachLanes {
+  alignas(64) double dx[kPairLanes], dy[kPairLanes], q[kPairLanes], s[kPairLanes], t[kPairLanes];
+  alignas(64) double wx[kPairLanes], wy[kPairLanes], x_cross[kPairLanes], sin_ij[kPairLanes];
+
+  SPHERO_ALWAYS_INLINE void put(int k, const SpinePair& p, const SpineApproach& a) {
+    dx[k] = p.dx, dy[k] = p.dy, q[k] = a.q, s[k] = a.s, t[k] = a.t, wx[k] = a.wx, wy[k] = a.wy;
+    x_cross[k] = a.x_cross ? 1.0 : 0.0, sin_ij[k] = a.sin_ij;
+  }
+  SPHERO_ALWAYS_INLINE void take(int k, SpineApproach& a) const {
+    a.q = q[k], a.s = s[k], a.t = t[k], a.wx = wx[k], a.wy = wy[k];
+    a.x_cross = x_cross[k] != 0.0, a.sin_ij = sin_ij[k];
+  }
+};
+
+// The pair law over a block in two loops: the nearest image and the candidates of the closest
+// approach, then the distance, the contact test and the contact. The same operations as
+// PairLaw::evaluate() lane by lane, so the same bits; the evaluations of the fast kernel got 5-7%
+// faster than in one loop (N = 1024, alpha 0.01 to 4; a loop of its own for the square root
+// between them won nothing).
+// Separate input and output behind restrict pointers: the compiler then vectorises the loops
 // without a run-time alias check (which it otherwise fails, falling back to scalar code).
 template <bool kExtras, bool kNear = false>
 inline void evaluate_lanes(const PairLanesIn* __restrict in, PairLanesOut* __restrict out,
@@ -39,12 +60,23 @@ inline void evaluate_lanes(const PairLanesIn* __restrict in, PairLanesOut* __res
   const PairLanesIn& l = *in;
   PairLanesOut& o = *out;
   const ImageFrame f = frame;
+  ApproachLanes a;
   for (int k = 0; k < kPairLanes; ++k) {
     double dx = l.xi[k] - l.xj[k], dy = l.yi[k] - l.yj[k];
     f.nearest_image(dx, dy);
+    const SpinePair p{dx, dy, l.uxi[k], l.uyi[k], l.uxj[k], l.uyj[k], l.Ai[k], l.Aj[k]};
+    SpineApproach first;
+    first.candidates(p);
+    a.put(k, p, first);
+  }
+  for (int k = 0; k < kPairLanes; ++k) {
+    const double dx = a.dx[k], dy = a.dy[k];
     PairLaw law({dx, dy, l.uxi[k], l.uyi[k], l.uxj[k], l.uyj[k], l.Ai[k], l.Aj[k]}, l.Ri[k],
                 l.Rj[k]);
-    law.evaluate();
+    a.take(k, law);
+    law.distance(law.p);
+    law.touch_test();
+    law.contact();
     o.fx[k] = law.fx;
     o.fy[k] = law.fy;
     o.ti[k] = law.torque_i;

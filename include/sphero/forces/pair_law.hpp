@@ -57,6 +57,11 @@ struct PairLaw : SpineApproach {
   // Closest points (SpineApproach), then the contact test.
   SPHERO_ALWAYS_INLINE void approach() {
     find(p);
+    touch_test();
+  }
+
+  // Whether the spines touch, from the closest approach (find(), or its halves).
+  SPHERO_ALWAYS_INLINE void touch_test() {
     d = Ri + Rj;
     touching = !crossed & (r < d);
     near_parallel = touching & (std::abs(sin_ij) < kParallelSin) & (p.Ai > 0.0) & (p.Aj > 0.0);

@@ -56,14 +56,23 @@ ClosestPoints closest_points(const SpinePair& p);
 // of the four candidates (the end s = +A_i / -A_i of i against spine j, the end t = +A_j / -A_j
 // of j against spine i) and their foot points, the closest candidate (ties go to the earlier),
 // its points s, t, w = P_i - P_j and r = |w|, and the crossing test of closest_points.
+// find() runs in two halves, candidates() and distance(), which a loop over lanes may run in two
+// loops (evaluate_lanes): the same operations, the same bits.
 struct SpineApproach {
   double q_ip = 0, q_in = 0, q_jp = 0, q_jn = 0;
   double t_ip = 0, t_in = 0, s_jp = 0, s_jn = 0;
   double sin_ij = 0, cos_ij = 0;
-  double s = 0, t = 0, wx = 0, wy = 0, r = 0;
+  double s = 0, t = 0, wx = 0, wy = 0, q = 0, r = 0;  // q = r^2
+  bool x_cross = false;  // the spines cross in an X (the first part of crossed)
   bool crossed = false;  // the spines cross (X), touch (T, end to end) or overlap collinear
 
   SPHERO_ALWAYS_INLINE void find(const SpinePair& p) {
+    candidates(p);
+    distance(p);
+  }
+
+  // The X-crossing test, the four candidates and the closest of them (s, t, w, q).
+  SPHERO_ALWAYS_INLINE void candidates(const SpinePair& p) {
     using lane::clamp;
     const double dx = p.dx, dy = p.dy, uix = p.uix, uiy = p.uiy, ujx = p.ujx, ujy = p.ujy;
     const double Ai = p.Ai, Aj = p.Aj;
@@ -72,7 +81,7 @@ struct SpineApproach {
     const double asin = std::abs(sin_ij);
     const double cj = fmadd(ujx, dy, -(ujy * dx));  // u_j x d
     const double ci = fmadd(uix, dy, -(uiy * dx));  // u_i x d
-    const bool x_cross = (std::abs(cj) < Ai * asin) & (std::abs(ci) < Aj * asin);
+    x_cross = (std::abs(cj) < Ai * asin) & (std::abs(ci) < Aj * asin);
     const double dj = fmadd(dx, ujx, dy * ujy);  // d . u_j
     const double di = fmadd(dx, uix, dy * uiy);  // d . u_i
     // The ends of each spine relative to r_j: d +- A_i u_i, and of j: +- A_j u_j.
@@ -89,7 +98,7 @@ struct SpineApproach {
     s_jn = clamp(fmadd(-Aj, cos_ij, -di), -Ai, Ai);
     const double w4x = fmadd(s_jn, uix, dx + ajx), w4y = fmadd(s_jn, uiy, dy + ajy);
     q_jn = fmadd(w4x, w4x, w4y * w4y);
-    double q = q_ip;
+    q = q_ip;
     s = Ai, t = t_ip, wx = w1x, wy = w1y;
     const bool b2 = q_in < q;
     q = b2 ? q_in : q, s = b2 ? -Ai : s, t = b2 ? t_in : t, wx = b2 ? w2x : wx, wy = b2 ? w2y : wy;
@@ -97,6 +106,10 @@ struct SpineApproach {
     q = b3 ? q_jp : q, s = b3 ? s_jp : s, t = b3 ? Aj : t, wx = b3 ? w3x : wx, wy = b3 ? w3y : wy;
     const bool b4 = q_jn < q;
     q = b4 ? q_jn : q, s = b4 ? s_jn : s, t = b4 ? -Aj : t, wx = b4 ? w4x : wx, wy = b4 ? w4y : wy;
+  }
+
+  // The distance r of the closest candidate and the whole crossing test.
+  SPHERO_ALWAYS_INLINE void distance(const SpinePair& p) {
     r = std::sqrt(q);
     crossed = x_cross | (r <= crossing_distance(p));
   }
