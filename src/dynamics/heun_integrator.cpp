@@ -503,27 +503,31 @@ void HeunIntegrator::step(StepObserver* obs) {
   const NeighborList::Reference& ref2 = nl_.reference();
   most = 0, flags = 0, t_pass = 0;
   next_motion_ = TopTwo{};
+  // The stage-2 forces of [from, to) are at f2_[0, to - from) (SlabSums): they stay in cache.
   auto pass2 = [&](std::size_t from, std::size_t to) {
     Clock c(times_ != nullptr);
+    const double* f2x = f2_.fx.data() - from;
+    const double* f2y = f2_.fy.data() - from;
+    const double* tau2 = f2_.tau.data() - from;
     for (std::size_t lo = from; lo < to; lo += kMotionChunk) {
       const std::size_t hi = std::min(to, lo + kMotionChunk);
       std::uint64_t m = 0;
       const std::int32_t* kind = by_kind ? mob_.kind.data() + lo : nullptr;
       auto pass = by_kind ? stage2<true> : stage2<false>;
-      flags |= pass(hi - lo, 0.5 * dt, gdot, pred_.box.L, pred_.y.data() + lo, pred_.ux.data() + lo,
-                    pred_.uy.data() + lo, pred_.A.data() + lo, f1_.fx.data() + lo,
-                    f1_.fy.data() + lo, f1_.tau.data() + lo, f2_.fx.data() + lo, f2_.fy.data() + lo,
-                    f2_.tau.data() + lo, mob_.inv_area.data() + lo,
-                    mob_.inv_inertia_area.data() + lo, mob_.anisotropy.data() + lo, kind,
-                    mob_.kinds, ref2.ux.data() + lo, ref2.uy.data() + lo, cfg_.ux.data() + lo,
-                    cfg_.uy.data() + lo, cfg_.x.data() + lo, cfg_.y.data() + lo,
-                    cfg_.theta.data() + lo, dnx_.data() + lo, dny_.data() + lo, mot, m);
+      flags |=
+          pass(hi - lo, 0.5 * dt, gdot, pred_.box.L, pred_.y.data() + lo, pred_.ux.data() + lo,
+               pred_.uy.data() + lo, pred_.A.data() + lo, f1_.fx.data() + lo, f1_.fy.data() + lo,
+               f1_.tau.data() + lo, f2x + lo, f2y + lo, tau2 + lo, mob_.inv_area.data() + lo,
+               mob_.inv_inertia_area.data() + lo, mob_.anisotropy.data() + lo, kind, mob_.kinds,
+               ref2.ux.data() + lo, ref2.uy.data() + lo, cfg_.ux.data() + lo, cfg_.uy.data() + lo,
+               cfg_.x.data() + lo, cfg_.y.data() + lo, cfg_.theta.data() + lo, dnx_.data() + lo,
+               dny_.data() + lo, mot, m);
       most = m > most ? m : most;
       next_motion_ = merge(next_motion_, top_two(mot, hi - lo));
     }
     c.lap(&t_pass);
   };
-  const ForcesDone done2(pass2, p_.slabs_above, near2 ? &near_window_ : &nl_window_);
+  const ForcesDone done2(pass2, p_.slabs_above, near2 ? &near_window_ : &nl_window_, SlabSums::Yes);
   if (near2) {
     compute_forces(pred_, near_, p_.kernel, Extras::No, f2_, &done2);
     ++near_evaluations_;
@@ -539,14 +543,23 @@ void HeunIntegrator::step(StepObserver* obs) {
     // The pass has rotated the predictor's spines (pred_.ux, uy) to the step's end: recomputed as
     // stage 1 made them, from the state's spines and the stage-1 torques, with the step's angle
     // as stage2 takes it.
-    std::vector<double> pux(n), puy(n), angle(n);
+    std::vector<double> pux(n), puy(n), w1(n), angle(n);
     const double h = 0.5 * dt;
     for (std::size_t i = 0; i < n; ++i) {
-      const double ia = mob_.inv_inertia_area[i], e = mob_.anisotropy[i];
-      const double w1 = spin_of(gdot, cfg_.ux[i], cfg_.uy[i], f1_.tau[i], ia, e);
-      rotated(cfg_.ux[i], cfg_.uy[i], dt * w1, pux[i], puy[i]);
-      angle[i] = h * (w1 + spin_of(gdot, pux[i], puy[i], f2_.tau[i], ia, e));
+      w1[i] = spin_of(gdot, cfg_.ux[i], cfg_.uy[i], f1_.tau[i], mob_.inv_inertia_area[i],
+                      mob_.anisotropy[i]);
+      rotated(cfg_.ux[i], cfg_.uy[i], dt * w1[i], pux[i], puy[i]);
     }
+    // The stage-2 forces again, at the predictor as it was: the pass had them a slab at a time.
+    // Over the whole list: the bits of the near list's, where that held.
+    pred_.ux.swap(pux);
+    pred_.uy.swap(puy);
+    compute_forces(pred_, nl_, p_.kernel, Extras::No, f2_);
+    pred_.ux.swap(pux);
+    pred_.uy.swap(puy);
+    for (std::size_t i = 0; i < n; ++i)
+      angle[i] = h * (w1[i] + spin_of(gdot, pux[i], puy[i], f2_.tau[i], mob_.inv_inertia_area[i],
+                                      mob_.anisotropy[i]));
     if (flags & kBad) {
       pred_.ux.swap(pux);
       pred_.uy.swap(puy);

@@ -231,18 +231,21 @@ class RingSlots {
   std::size_t far_from_, size_, mask_, limit_;
 };
 
-// The sums of particles [lo, hi) into the result's arrays (lo a multiple of 8), the
-// accumulators cleared. Particles i..i+7 (i a multiple of 8) have slots that follow each other.
-void write_out(Accum* acc, const RingSlots& sl, std::size_t lo, std::size_t hi, ForceResult& out) {
+// The sums of particles [lo, hi) into the result's arrays (lo a multiple of 8) from index
+// i - base on, the accumulators cleared. Particles i..i+7 (i a multiple of 8) have slots that
+// follow each other.
+void write_out(Accum* acc, const RingSlots& sl, std::size_t lo, std::size_t hi, std::size_t base,
+               ForceResult& out) {
   std::size_t i = lo;
+  double *fx = out.fx.data() - base, *fy = out.fy.data() - base, *tau = out.tau.data() - base;
 #if defined(__AVX512F__)
-  for (; i + 8 <= hi; i += 8) unpack8(&acc[sl.of(i)], &out.fx[i], &out.fy[i], &out.tau[i]);
+  for (; i + 8 <= hi; i += 8) unpack8(&acc[sl.of(i)], fx + i, fy + i, tau + i);
 #endif
   for (; i < hi; ++i) {
     Accum& a = acc[sl.of(i)];
-    out.fx[i] = a.fx;
-    out.fy[i] = a.fy;
-    out.tau[i] = a.tau;
+    fx[i] = a.fx;
+    fy[i] = a.fy;
+    tau[i] = a.tau;
     a = Accum{0.0, 0.0, 0.0, 0.0};
   }
 }
@@ -351,13 +354,14 @@ void run_pairs(const Configuration& c, const std::int32_t* first, const std::int
   Accum* acc = accs.data();
   // Particles [0, written) are written out (and handed to done).
   std::size_t written = 0;
+  const bool slab_sums = done && done->slab_sums();
   for (std::size_t b = 0; b < npairs; b += kBlock) {
     const int m = int(std::min<std::size_t>(kBlock, npairs - b));
     if (done) {
       // The pairs left have first >= first[b] and second > first: particles below are done.
       const std::size_t upto = std::size_t(first[b]) & ~std::size_t(7);
       if (upto >= written + kForcesDoneSlab) {
-        write_out(acc, sl, written, upto, out);
+        write_out(acc, sl, written, upto, slab_sums ? written : 0, out);
         (*done)(written, upto);
         written = upto;
       }
@@ -442,7 +446,7 @@ void run_pairs(const Configuration& c, const std::int32_t* first, const std::int
       }
     }
   }
-  write_out(acc, sl, written, n, out);
+  write_out(acc, sl, written, n, slab_sums ? written : 0, out);
   if (done) (*done)(written, n);
 }
 

@@ -226,7 +226,8 @@ TEST(NearList, HoldsThePairsWithinReachAndItsForcesHaveTheBitsOfTheWholeList) {
 // records as it goes (RecordPacker), with random positions (partners anywhere in memory, most of
 // them far ahead) and sorted along the cell grid (as in runs). Each evaluation follows one of
 // another configuration, so that no record left from the last evaluation can stand in for one not
-// packed.
+// packed. With SlabSums::Yes, each range's forces are at the start of the arrays while it is
+// handed out (and only then).
 TEST(ForceField, ForcesDoneHandsOutEveryParticleOnceWithItsFinalForces) {
   for (const double alpha : {0.01, 4.0}) {
     for (const bool sorted : {false, true}) {
@@ -250,49 +251,56 @@ TEST(ForceField, ForcesDoneHandsOutEveryParticleOnceWithItsFinalForces) {
       ASSERT_FALSE(loose.ordered);
       ASSERT_EQ(near.first, loose.first);
       for (const KernelKind kind : {KernelKind::Reference, KernelKind::Fast}) {
-        for (const int over : {0, 1, 2}) {  // the neighbour list, the near list, the loose one
-          const std::string what =
-              std::string(kind == KernelKind::Fast ? "fast" : "reference") + " over " +
-              (over == 0   ? "list"
-               : over == 1 ? "near"
-                           : "loose") +
-              ", alpha " + std::to_string(alpha) + (sorted ? ", sorted" : ", random");
-          ForceResult out, seen;
-          seen.fx.assign(n, std::nan("")), seen.fy = seen.fx, seen.tau = seen.fx;
-          seen.min_gap = seen.fx;
-          std::vector<std::pair<std::size_t, std::size_t>> ranges;
-          auto record = [&](std::size_t lo, std::size_t hi) {
-            ranges.emplace_back(lo, hi);
-            for (std::size_t i = lo; i < hi && i < n; ++i) {
-              seen.fx[i] = out.fx[i], seen.fy[i] = out.fy[i], seen.tau[i] = out.tau[i];
-              seen.min_gap[i] = out.min_gap[i];
+        for (const SlabSums slab : {SlabSums::No, SlabSums::Yes})
+          for (const int over : {0, 1, 2}) {  // the neighbour list, the near list, the loose one
+            const std::string what =
+                std::string(kind == KernelKind::Fast ? "fast" : "reference") + " over " +
+                (over == 0   ? "list"
+                 : over == 1 ? "near"
+                             : "loose") +
+                ", alpha " + std::to_string(alpha) + (sorted ? ", sorted" : ", random") +
+                (slab == SlabSums::Yes ? ", slab sums" : "");
+            ForceResult out, seen;
+            seen.fx.assign(n, std::nan("")), seen.fy = seen.fx, seen.tau = seen.fx;
+            seen.min_gap = seen.fx;
+            std::vector<std::pair<std::size_t, std::size_t>> ranges;
+            auto record = [&](std::size_t lo, std::size_t hi) {
+              ranges.emplace_back(lo, hi);
+              const std::size_t at = slab == SlabSums::Yes ? lo : 0;
+              for (std::size_t i = lo; i < hi && i < n; ++i) {
+                seen.fx[i] = out.fx[i - at], seen.fy[i] = out.fy[i - at];
+                seen.tau[i] = out.tau[i - at], seen.min_gap[i] = out.min_gap[i];
+              }
+            };
+            const ForcesDone done(record, above, nullptr, slab);
+            compute_forces(other, nl, kind, Extras::No, scratch);
+            if (over == 0) compute_forces(c, nl, kind, Extras::Gaps, out, nullptr, &done);
+            if (over == 1) compute_forces(c, near, kind, Extras::Gaps, out, &done);
+            if (over == 2) compute_forces(c, loose, kind, Extras::Gaps, out, &done);
+            if (slab == SlabSums::Yes) {
+              // Nothing is promised of the arrays after the evaluation: the forces as handed out.
+              out.fx = seen.fx, out.fy = seen.fy, out.tau = seen.tau;
             }
-          };
-          const ForcesDone done(record, above);
-          compute_forces(other, nl, kind, Extras::No, scratch);
-          if (over == 0) compute_forces(c, nl, kind, Extras::Gaps, out, nullptr, &done);
-          if (over == 1) compute_forces(c, near, kind, Extras::Gaps, out, &done);
-          if (over == 2) compute_forces(c, loose, kind, Extras::Gaps, out, &done);
-          expect_same_bits(whole, out, what.c_str());
-          ASSERT_FALSE(ranges.empty()) << what;
-          EXPECT_EQ(ranges.front().first, 0u) << what;
-          EXPECT_EQ(ranges.back().second, n) << what;
-          for (std::size_t k = 1; k < ranges.size(); ++k)
-            EXPECT_EQ(ranges[k].first, ranges[k - 1].second) << what << ": range " << k;
-          for (std::size_t i = 0; i < n; ++i) {
-            ASSERT_EQ(seen.fx[i], out.fx[i]) << what << ": particle " << i << " handed out early";
-            ASSERT_EQ(seen.fy[i], out.fy[i]) << what << ": particle " << i;
-            ASSERT_EQ(seen.tau[i], out.tau[i]) << what << ": particle " << i;
-            ASSERT_EQ(seen.min_gap[i], out.min_gap[i]) << what << ": particle " << i;
+            expect_same_bits(whole, out, what.c_str());
+            ASSERT_FALSE(ranges.empty()) << what;
+            EXPECT_EQ(ranges.front().first, 0u) << what;
+            EXPECT_EQ(ranges.back().second, n) << what;
+            for (std::size_t k = 1; k < ranges.size(); ++k)
+              EXPECT_EQ(ranges[k].first, ranges[k - 1].second) << what << ": range " << k;
+            for (std::size_t i = 0; i < n; ++i) {
+              ASSERT_EQ(seen.fx[i], out.fx[i]) << what << ": particle " << i << " handed out early";
+              ASSERT_EQ(seen.fy[i], out.fy[i]) << what << ": particle " << i;
+              ASSERT_EQ(seen.tau[i], out.tau[i]) << what << ": particle " << i;
+              ASSERT_EQ(seen.min_gap[i], out.min_gap[i]) << what << ": particle " << i;
+            }
+            if (kind == KernelKind::Fast && over < 2 && n > above) {
+              EXPECT_GE(ranges.size(), n / (2 * kForcesDoneSlab)) << what;
+              for (std::size_t k = 0; k + 1 < ranges.size(); ++k)
+                EXPECT_GE(ranges[k].second - ranges[k].first, kForcesDoneSlab) << what;
+            } else {
+              EXPECT_EQ(ranges.size(), 1u) << what;
+            }
           }
-          if (kind == KernelKind::Fast && over < 2 && n > above) {
-            EXPECT_GE(ranges.size(), n / (2 * kForcesDoneSlab)) << what;
-            for (std::size_t k = 0; k + 1 < ranges.size(); ++k)
-              EXPECT_GE(ranges[k].second - ranges[k].first, kForcesDoneSlab) << what;
-          } else {
-            EXPECT_EQ(ranges.size(), 1u) << what;
-          }
-        }
       }
     }
   }

@@ -202,6 +202,42 @@ TEST(FusedStep, LargeRotationsAreExactAndTheirMotionsCount) {
   EXPECT_GT(big, 1000);
 }
 
+// Where a rotation goes beyond the polynomial's range at the second stage, the fix-up needs every
+// particle's stage-2 torque, which the pass had only a slab at a time (SlabSums): it evaluates
+// them again. The same run to the bit with the passes in slabs inside the evaluations and after
+// them, at gdot = 5 (N = 3000), where that fix-up comes at nearly every step.
+TEST(FusedStep, SlabsChangeNoBitWhereRotationsGoBeyondThePolynomial) {
+  const Configuration c = dense(1.0, 0.1, 3000, 13);
+  std::vector<DynamicState> end;
+  long long fixed = 0;
+  for (const std::size_t above : {std::size_t(0), std::numeric_limits<std::size_t>::max()}) {
+    IntegratorParams p;
+    p.gdot = 5;
+    p.slabs_above = above;
+    HeunIntegrator h(p, c);
+    for (int s = 0; s < 10; ++s) {
+      const Configuration before = h.user_configuration();
+      h.step();
+      const Configuration after = h.user_configuration();
+      bool any = false;
+      for (std::size_t i = 0; i < c.size(); ++i)
+        any |= std::abs(after.theta[i] - before.theta[i]) >= 0.05;
+      fixed += any;
+    }
+    end.push_back(h.state());
+  }
+  EXPECT_EQ(fixed, 20);  // every step of both runs had a rotation beyond 0.05
+  const DynamicState &a = end[0], &b = end[1];
+  EXPECT_EQ(a.config.x, b.config.x);
+  EXPECT_EQ(a.config.y, b.config.y);
+  EXPECT_EQ(a.config.ux, b.config.ux);
+  EXPECT_EQ(a.config.uy, b.config.uy);
+  EXPECT_EQ(a.config.theta, b.config.theta);
+  EXPECT_EQ(a.dnx, b.dnx);
+  EXPECT_EQ(a.dny, b.dny);
+  EXPECT_EQ(a.order, b.order);
+}
+
 // The list checks see every particle's motion (NeighborList's m_i: the non-affine displacement
 // since the build plus the sweep of the spine tips), worked out here from the stages' own states:
 // at the predictor from the reference kernel's stage-1 forces, at the step's end from the state

@@ -158,6 +158,8 @@ class HeunIntegrator {
   PairWindow nl_window_, near_window_;  // of the lists as they are
   long long near_evaluations_ = 0;
   double last_step_motion_ = 0;  // the largest motion of a particle in the last step
+  // The stage-1 forces; the stage-2 forces are whole only below slabs_above (SlabSums): above,
+  // the corrector's pass reads each slab's from the arrays' start.
   ForceResult f1_, f2_;
   Rates k1_, k2_;
   StageHook hook_;

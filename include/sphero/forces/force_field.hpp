@@ -84,24 +84,34 @@ long long ring_evaluations();
 // for the particles from window.far_from on, instead of arrays over all particles (the same
 // bits): at N = 65536 those arrays are 96 bytes a particle of traffic to memory. A block of pairs
 // beyond the window (not the list's) stops the evaluation with std::logic_error.
+// With SlabSums::Yes, the forces and torques of each range [lo, hi) are at out.fx[i - lo] (fy,
+// tau alike) while it is handed out, and out.fx, fy, tau hold nothing meaningful after the
+// evaluation (min_gap and the sums are as without): a caller that reads the forces only in its
+// pass keeps them out of memory. An evaluation that hands out once, at the end, hands out
+// [0, n): the same place as without.
+enum class SlabSums { No, Yes };
 class ForcesDone {
  public:
   static constexpr std::size_t kDefaultAbove = 16384;
   template <class F, class = std::enable_if_t<!std::is_same_v<std::decay_t<F>, ForcesDone>>>
-  explicit ForcesDone(F& f, std::size_t above = kDefaultAbove, const PairWindow* window = nullptr)
+  explicit ForcesDone(F& f, std::size_t above = kDefaultAbove, const PairWindow* window = nullptr,
+                      SlabSums slab_sums = SlabSums::No)
       : obj_(&f),
         call_([](void* o, std::size_t lo, std::size_t hi) { (*static_cast<F*>(o))(lo, hi); }),
         above_(above),
-        window_(window) {}
+        window_(window),
+        slab_sums_(slab_sums == SlabSums::Yes) {}
   void operator()(std::size_t lo, std::size_t hi) const { call_(obj_, lo, hi); }
   std::size_t above() const { return above_; }
   const PairWindow* window() const { return window_; }
+  bool slab_sums() const { return slab_sums_; }
 
  private:
   void* obj_;
   void (*call_)(void*, std::size_t, std::size_t);
   std::size_t above_;
   const PairWindow* window_;
+  bool slab_sums_;
 };
 inline constexpr std::size_t kForcesDoneSlab = 512;
 
