@@ -506,9 +506,6 @@ void HeunIntegrator::step(StepObserver* obs) {
   // The stage-2 forces of [from, to) are at f2_[0, to - from) (SlabSums): they stay in cache.
   auto pass2 = [&](std::size_t from, std::size_t to) {
     Clock c(times_ != nullptr);
-    const double* f2x = f2_.fx.data() - from;
-    const double* f2y = f2_.fy.data() - from;
-    const double* tau2 = f2_.tau.data() - from;
     for (std::size_t lo = from; lo < to; lo += kMotionChunk) {
       const std::size_t hi = std::min(to, lo + kMotionChunk);
       std::uint64_t m = 0;
@@ -517,7 +514,8 @@ void HeunIntegrator::step(StepObserver* obs) {
       flags |=
           pass(hi - lo, 0.5 * dt, gdot, pred_.box.L, pred_.y.data() + lo, pred_.ux.data() + lo,
                pred_.uy.data() + lo, pred_.A.data() + lo, f1_.fx.data() + lo, f1_.fy.data() + lo,
-               f1_.tau.data() + lo, f2x + lo, f2y + lo, tau2 + lo, mob_.inv_area.data() + lo,
+               f1_.tau.data() + lo, f2_.fx.data() + (lo - from), f2_.fy.data() + (lo - from),
+               f2_.tau.data() + (lo - from), mob_.inv_area.data() + lo,
                mob_.inv_inertia_area.data() + lo, mob_.anisotropy.data() + lo, kind, mob_.kinds,
                ref2.ux.data() + lo, ref2.uy.data() + lo, cfg_.ux.data() + lo, cfg_.uy.data() + lo,
                cfg_.x.data() + lo, cfg_.y.data() + lo, cfg_.theta.data() + lo, dnx_.data() + lo,

@@ -237,15 +237,16 @@ class RingSlots {
 void write_out(Accum* acc, const RingSlots& sl, std::size_t lo, std::size_t hi, std::size_t base,
                ForceResult& out) {
   std::size_t i = lo;
-  double *fx = out.fx.data() - base, *fy = out.fy.data() - base, *tau = out.tau.data() - base;
+  double *fx = out.fx.data(), *fy = out.fy.data(), *tau = out.tau.data();
 #if defined(__AVX512F__)
-  for (; i + 8 <= hi; i += 8) unpack8(&acc[sl.of(i)], fx + i, fy + i, tau + i);
+  for (; i + 8 <= hi; i += 8)
+    unpack8(&acc[sl.of(i)], fx + (i - base), fy + (i - base), tau + (i - base));
 #endif
   for (; i < hi; ++i) {
     Accum& a = acc[sl.of(i)];
-    fx[i] = a.fx;
-    fy[i] = a.fy;
-    tau[i] = a.tau;
+    fx[i - base] = a.fx;
+    fy[i - base] = a.fy;
+    tau[i - base] = a.tau;
     a = Accum{0.0, 0.0, 0.0, 0.0};
   }
 }
