@@ -504,8 +504,10 @@ void HeunIntegrator::step(StepObserver* obs) {
   most = 0, flags = 0, t_pass = 0;
   next_motion_ = TopTwo{};
   // The stage-2 forces of [from, to) are at f2_[0, to - from) (SlabSums): they stay in cache.
+  bool f2_whole = true;  // handed out at once: f2_ holds every particle's
   auto pass2 = [&](std::size_t from, std::size_t to) {
     Clock c(times_ != nullptr);
+    f2_whole = f2_whole && from == 0 && to == n;
     for (std::size_t lo = from; lo < to; lo += kMotionChunk) {
       const std::size_t hi = std::min(to, lo + kMotionChunk);
       std::uint64_t m = 0;
@@ -548,13 +550,15 @@ void HeunIntegrator::step(StepObserver* obs) {
                       mob_.anisotropy[i]);
       rotated(cfg_.ux[i], cfg_.uy[i], dt * w1[i], pux[i], puy[i]);
     }
-    // The stage-2 forces again, at the predictor as it was: the pass had them a slab at a time.
-    // Over the whole list: the bits of the near list's, where that held.
-    pred_.ux.swap(pux);
-    pred_.uy.swap(puy);
-    compute_forces(pred_, nl_, p_.kernel, Extras::No, f2_);
-    pred_.ux.swap(pux);
-    pred_.uy.swap(puy);
+    if (!f2_whole) {
+      // The stage-2 forces again, at the predictor as it was: the pass had them a slab at a
+      // time. Over the whole list: the bits of the near list's, where that held.
+      pred_.ux.swap(pux);
+      pred_.uy.swap(puy);
+      compute_forces(pred_, nl_, p_.kernel, Extras::No, f2_);
+      pred_.ux.swap(pux);
+      pred_.uy.swap(puy);
+    }
     for (std::size_t i = 0; i < n; ++i)
       angle[i] = h * (w1[i] + spin_of(gdot, pux[i], puy[i], f2_.tau[i], mob_.inv_inertia_area[i],
                                       mob_.anisotropy[i]));
