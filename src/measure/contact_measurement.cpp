@@ -140,7 +140,7 @@ void ContactMeasurement::update(const Configuration& c, long long sample) {
   }
   loc_all_.add_sample(sample, kept_, &rattled_);
   loc_kept_.add_sample(sample, kept_);
-  orient_.add_sample(sample, c);
+  const NematicOrder order = orient_.add_sample(sample, c);
 
   totals_.samples += 1;
   totals_.particles += double(sample_.num_particles);
@@ -151,7 +151,6 @@ void ContactMeasurement::update(const Configuration& c, long long sample) {
   totals_.wide_side_to_side += double(sample_.wide_side_to_side);
 
   const bool located = alpha_ > 0;
-  const NematicOrder order = nematic_order(c);
   const double weight = kept_.weight() + rattled_.weight();
   values_ = {double(sample_.contacts.size()),
              sample_.z(),

@@ -61,17 +61,26 @@ int checked_bins(int bins) {
 
 }  // namespace
 
+namespace {
+
+// The order of n directions from the sums of cos 2theta and sin 2theta.
+NematicOrder order_of_sums(double sc, double ss, std::size_t n) {
+  if (n == 0) return {kNaN, kNaN};
+  const std::complex<double> z(sc / double(n), ss / double(n));
+  return {std::abs(z), director(z)};
+}
+
+}  // namespace
+
 NematicOrder nematic_order(const Configuration& c) {
   const std::size_t n = c.size();
-  if (n == 0) return {kNaN, kNaN};
   double sc = 0, ss = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double ux = c.ux[i], uy = c.uy[i], q = ux * ux + uy * uy;
     sc += (ux * ux - uy * uy) / q;
     ss += 2 * ux * uy / q;
   }
-  const std::complex<double> z(sc / double(n), ss / double(n));
-  return {std::abs(z), director(z)};
+  return order_of_sums(sc, ss, n);
 }
 
 OrientationHistogram::OrientationHistogram(int bins, std::size_t block_samples)
@@ -105,16 +114,17 @@ void OrientationHistogram::add_angle(double theta) {
   add_parts(std::cos(2 * theta), std::sin(2 * theta), bin_of_folded(fold_half(theta), nb_));
 }
 
-void OrientationHistogram::add_sample(long long sample, const Configuration& c) {
+NematicOrder OrientationHistogram::add_sample(long long sample, const Configuration& c) {
   begin_sample(sample);
   double* r = blocks_.open_row("an angle");
   // What add does for each particle, with the angles, cos 2theta, sin 2theta and bins of a
-  // chunk in a loop that vectorises, and the two sums in registers, in the same order (the same
-  // bits; the counts are small integers, exact in any order).
+  // chunk in a loop that vectorises, and the sums in registers, in the same order (the same
+  // bits; the counts are small integers, exact in any order). The sample's own sums, from zero,
+  // give its nematic order: nematic_order's bits without its pass.
   constexpr std::size_t kChunk = 64;
   double c2[kChunk], s2[kChunk], bin[kChunk];
   const std::size_t n = c.size(), nb = std::size_t(nb_);
-  double sum_c2 = r[nb], sum_s2 = r[nb + 1];
+  double sum_c2 = r[nb], sum_s2 = r[nb + 1], sc = 0, ss = 0;
   for (std::size_t b = 0; b < n; b += kChunk) {
     const std::size_t m = std::min(kChunk, n - b);
     unit_parts(c.ux.data() + b, c.uy.data() + b, m, nb_, c2, s2, bin);
@@ -122,11 +132,14 @@ void OrientationHistogram::add_sample(long long sample, const Configuration& c) 
       r[std::size_t(bin[k])] += 1;
       sum_c2 += c2[k];
       sum_s2 += s2[k];
+      sc += c2[k];
+      ss += s2[k];
     }
   }
   r[nb] = sum_c2;
   r[nb + 1] = sum_s2;
   r[nb + 2] += double(n);
+  return order_of_sums(sc, ss, n);
 }
 
 // [P_0 .. P_{nb-1}, S2, theta2] from summed (or averaged) row entries; theta2 unwrapped to within

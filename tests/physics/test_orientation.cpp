@@ -148,18 +148,30 @@ TEST(Orientation, ASampleGivesTheBitsOfItsParticlesAddedOneByOne) {
     if (i % 7 == 0) c.ux[i] = double(int(rng.index(3)) - 1), c.uy[i] = i % 2 ? 1.0 : -1.0;
     if (i % 11 == 0) c.ux[i] = i % 2 ? -1.0 : 1.0, c.uy[i] = i % 3 ? 0.0 : -0.0;
   }
+  // Then an ordered sample: most spines in two neighbouring bins, runs of one bin.
+  Configuration ordered = c;
+  for (std::size_t i = 0; i < ordered.size(); ++i) {
+    const double t = 0.3 + (i % 13 < 9 ? 0.0 : kPi / bins) + 1e-3 * rng.uniform(0, 1);
+    ordered.ux[i] = std::cos(t), ordered.uy[i] = std::sin(t);
+  }
   OrientationHistogram whole(bins, 2), single(bins, 2);
-  for (int s = 0; s < 3; ++s) {
-    whole.add_sample(s, c);
+  for (int s = 0; s < 5; ++s) {
+    const Configuration& x = s < 3 ? c : ordered;
+    const NematicOrder o = whole.add_sample(s, x);
+    // The sample's order as nematic_order has it, to the bit.
+    const NematicOrder e = nematic_order(x);
+    EXPECT_TRUE(
+        test::same_bits(std::vector<double>{o.S2, o.theta2}, std::vector<double>{e.S2, e.theta2}))
+        << s;
     single.begin_sample(s);
-    for (std::size_t i = 0; i < c.size(); ++i) single.add(c.ux[i], c.uy[i]);
+    for (std::size_t i = 0; i < x.size(); ++i) single.add(x.ux[i], x.uy[i]);
   }
   ArrayMap a, b;
   whole.save(a, "");
   single.save(b, "");
   ASSERT_EQ(a.size(), b.size());
   for (const auto& [key, value] : a) EXPECT_TRUE(test::same_bits(value, b.at(key))) << key;
-  EXPECT_EQ(whole.result().count, 3.0 * double(c.size()));
+  EXPECT_EQ(whole.result().count, 5.0 * double(c.size()));
 }
 
 TEST(Orientation, SaveLoadIsExactAndRefusesAnotherBinning) {

@@ -43,8 +43,9 @@ class OrientationHistogram {
   // One spine direction (unit vector), or one angle (radians, any branch).
   void add(double ux, double uy);
   void add_angle(double theta);
-  // begin_sample and every particle of c.
-  void add_sample(long long sample, const Configuration& c);
+  // begin_sample and every particle of c; returns the sample's nematic order, with the bits of
+  // nematic_order(c) (from the same per-particle values: one pass instead of two).
+  NematicOrder add_sample(long long sample, const Configuration& c);
 
   int bins() const { return nb_; }
   // Bin edges on [-pi/2, pi/2) (bins() + 1 values).
