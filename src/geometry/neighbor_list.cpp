@@ -26,18 +26,32 @@ class PairDecider {
       : c_(c), frame_(c.box), skin_(skin), first_(first), second_(second) {}
 
   void offer(std::size_t i, std::size_t j) {
-    double dx = c_.x[i] - c_.x[j], dy = c_.y[i] - c_.y[j];
-    frame_.nearest_image(dx, dy);
-    const double reach = c_.A[i] + c_.A[j] + c_.R[i] + c_.R[j] + skin_;
+    double dx, dy;
+    const bool near = centres_near(frame_, c_.x[i], c_.y[i], c_.x[j], c_.y[j], c_.A[i], c_.A[j],
+                                   c_.R[i], c_.R[j], skin_, dx, dy);
     // Written into the next lane whatever the test says, which only decides whether the lane is
     // taken (no branch to mispredict on about a third of the candidates).
-    const int k = m_;
-    l_.dx[k] = dx, l_.dy[k] = dy, l_.uxi[k] = c_.ux[i], l_.uyi[k] = c_.uy[i];
-    l_.uxj[k] = c_.ux[j], l_.uyj[k] = c_.uy[j], l_.Ai[k] = c_.A[i], l_.Aj[k] = c_.A[j];
-    l_.cut[k] = c_.R[i] + c_.R[j] + skin_;
-    i_[k] = std::int32_t(i), j_[k] = std::int32_t(j);
-    m_ += dx * dx + dy * dy < reach * reach;
+    write(i, j, dx, dy);
+    m_ += near;
     if (m_ == kLanes) flush();
+  }
+
+  // A candidate that passed the centre test, with its nearest image.
+  void take(std::size_t i, std::size_t j, double dx, double dy) {
+    write(i, j, dx, dy);
+    if (++m_ == kLanes) flush();
+  }
+
+  // The centre test: the nearest image (dx, dy) of r_i - r_j, and whether the centres are
+  // closer than A_i + A_j + R_i + R_j + skin. Every path that offers pairs computes it so.
+  SPHERO_ALWAYS_INLINE static bool centres_near(const ImageFrame& frame, double xi, double yi,
+                                                double xj, double yj, double Ai, double Aj,
+                                                double Ri, double Rj, double skin, double& dx,
+                                                double& dy) {
+    dx = xi - xj, dy = yi - yj;
+    frame.nearest_image(dx, dy);
+    const double reach = Ai + Aj + Ri + Rj + skin;
+    return dx * dx + dy * dy < reach * reach;
   }
 
   // Decides the pairs still waiting (call once after the last offer).
@@ -55,6 +69,14 @@ class PairDecider {
   }
 
  private:
+  void write(std::size_t i, std::size_t j, double dx, double dy) {
+    const int k = m_;
+    l_.dx[k] = dx, l_.dy[k] = dy, l_.uxi[k] = c_.ux[i], l_.uyi[k] = c_.uy[i];
+    l_.uxj[k] = c_.ux[j], l_.uyj[k] = c_.uy[j], l_.Ai[k] = c_.A[i], l_.Aj[k] = c_.A[j];
+    l_.cut[k] = c_.R[i] + c_.R[j] + skin_;
+    i_[k] = std::int32_t(i), j_[k] = std::int32_t(j);
+  }
+
   struct Lanes {
     alignas(64) double dx[kLanes], dy[kLanes], uxi[kLanes], uyi[kLanes];
     alignas(64) double uxj[kLanes], uyj[kLanes], Ai[kLanes], Aj[kLanes], cut[kLanes];
@@ -121,6 +143,47 @@ NeighborList::Grid NeighborList::grid(const Configuration& c, double skin) {
   return g;
 }
 
+namespace {
+
+// The particles of a build sorted by cell, with what the centre test reads (build_pairs).
+struct CellSorted {
+  const double *x, *y, *A, *R, *j;  // j: the particle's index (exact in a double)
+};
+
+// Candidates the centre test takes at a time: the cell-sorted arrays have this many entries to
+// spare at the end, so that a range is scanned in whole vectors (a few cells' worth is about as
+// long as the scalar remainder a loop of unknown length would leave).
+constexpr std::size_t kScanLanes = 8;
+
+// The candidates [a, b) of the cell-sorted arrays for partner j > i of particle i: the centre
+// test in whole vectors, a chunk at a time (the lanes past b are not read back), then the pairs
+// that pass to the decider.
+SPHERO_ALWAYS_INLINE void scan_candidates(const Configuration& c, const ImageFrame& frame,
+                                          double skin, const CellSorted& s, std::size_t i,
+                                          std::size_t a, std::size_t b, PairDecider& decider) {
+  constexpr std::size_t kChunk = 64;
+  alignas(64) double dxs[kChunk], dys[kChunk], take[kChunk];
+  const double xi = c.x[i], yi = c.y[i], Ai = c.A[i], Ri = c.R[i], di = double(i);
+  for (std::size_t lo = a; lo < b; lo += kChunk) {
+    const std::size_t m = std::min(kChunk, b - lo);
+    const double *x = s.x + lo, *y = s.y + lo, *A = s.A + lo, *R = s.R + lo, *j = s.j + lo;
+    for (std::size_t g = 0; g < m; g += kScanLanes) {
+      for (std::size_t l = 0; l < kScanLanes; ++l) {
+        const std::size_t k = g + l;
+        double dx, dy;
+        const bool near =
+            PairDecider::centres_near(frame, xi, yi, x[k], y[k], Ai, A[k], Ri, R[k], skin, dx, dy);
+        dxs[k] = dx, dys[k] = dy;
+        take[k] = (near & (j[k] > di)) ? 1.0 : 0.0;
+      }
+    }
+    for (std::size_t k = 0; k < m; ++k)
+      if (take[k] != 0.0) decider.take(i, std::size_t(j[k]), dxs[k], dys[k]);
+  }
+}
+
+}  // namespace
+
 void NeighborList::build_pairs(const Configuration& c) {
   const std::size_t n = c.size();
   const double L = c.box.L;
@@ -132,11 +195,11 @@ void NeighborList::build_pairs(const Configuration& c) {
                 std::to_string(min_box_length(c.max_reach(), skin_)) + ")");
   first_.clear();
   second_.clear();
-  const int nc = g.cells;
-  if (nc < 3) {
+  if (g.cells < 3) {
     brute_force_pairs(c, skin_, first_, second_);
     return;
   }
+  const int nc = g.cells;
   const double cw = L / nc;
   // Bin wrapped copies (the Heun predictor is not wrapped).
   wx_.assign(c.x.begin(), c.x.end());
@@ -146,34 +209,62 @@ void NeighborList::build_pairs(const Configuration& c) {
   auto row_of = [&](double y) {
     return std::min(nc - 1, std::max(0, int(std::floor((y + 0.5 * L) / cw))));
   };
-  cell_head_.assign(std::size_t(nc) * nc, -1);
-  cell_next_.assign(n, -1);
-  // Insert in reverse so each cell lists its particles in increasing index order.
-  for (std::size_t k = n; k-- > 0;) {
-    const std::size_t cell = std::size_t(row_of(wy_[k])) * nc + col_of(wx_[k]);
-    cell_next_[k] = cell_head_[cell];
-    cell_head_[cell] = static_cast<std::int32_t>(k);
+  // The particles sorted by cell (row-major; within a cell by index), with what the centre test
+  // reads alongside: the candidates in adjacent cells of a row are one contiguous range.
+  const std::size_t ncells = std::size_t(nc) * std::size_t(nc);
+  cell_start_.assign(ncells + 1, 0);
+  cell_of_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t cell = std::size_t(row_of(wy_[k])) * std::size_t(nc) + col_of(wx_[k]);
+    cell_of_[k] = std::int32_t(cell);
+    ++cell_start_[cell + 1];
   }
+  for (std::size_t q = 0; q < ncells; ++q) cell_start_[q + 1] += cell_start_[q];
+  cell_fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
+  // The spare entries (read by the last vector of a range, never taken): finite values.
+  for (std::vector<double>* v : {&sx_, &sy_, &sa_, &sr_, &sj_}) v->assign(n + kScanLanes, 0.0);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t at = std::size_t(cell_fill_[std::size_t(cell_of_[k])]++);
+    sx_[at] = c.x[k], sy_[at] = c.y[k], sa_[at] = c.A[k], sr_[at] = c.R[k], sj_[at] = double(k);
+  }
+  const CellSorted sorted{sx_.data(), sy_.data(), sa_.data(), sr_.data(), sj_.data()};
+  const ImageFrame frame(c.box);
   const double shear = c.box.gamma * L;
   PairDecider decider(c, skin_, first_, second_);
+  // The columns of the rows around x: c_lo .. c_lo + ncols - 1 modulo nc, as the first column of
+  // a run (in [0, nc)) and its length. The same for every row but those across the box's edge in
+  // y, where x moves by the shear.
+  struct Columns {
+    int first, count;
+  };
+  const auto columns = [&](double xs) {
+    const int c_lo = int(std::floor((xs - rc_) / cw));
+    const int c_hi = int(std::floor((xs + rc_) / cw));
+    int col0 = c_lo;  // within a box of [0, nc) for wrapped positions: no division
+    if (col0 < 0)
+      col0 += nc;
+    else if (col0 >= nc)
+      col0 -= nc;
+    if (col0 < 0 || col0 >= nc) col0 = (col0 % nc + nc) % nc;
+    return Columns{col0, std::max(0, std::min(nc, c_hi - c_lo + 1))};
+  };
   for (std::size_t i = 0; i < n; ++i) {
-    const int row_i = row_of(wy_[i]);
+    const int row_i = cell_of_[i] / nc;
+    const Columns inside = columns(wx_[i]);
     for (int dr = -1; dr <= 1; ++dr) {
       int row = row_i + dr;
-      double xs = wx_[i];
+      Columns cols = inside;
       if (row < 0)
-        row += nc, xs += shear;  // images one box down sit at x - gamma L
+        row += nc, cols = columns(wx_[i] + shear);  // images one box down sit at x - gamma L
       else if (row >= nc)
-        row -= nc, xs -= shear;  // images one box up sit at x + gamma L
-      const int c_lo = int(std::floor((xs - rc_) / cw));
-      const int c_hi = int(std::floor((xs + rc_) / cw));
-      const int ncols = std::min(nc, c_hi - c_lo + 1);
-      for (int k = 0; k < ncols; ++k) {
-        const int col = ((c_lo + k) % nc + nc) % nc;
-        for (int j = cell_head_[std::size_t(row) * nc + col]; j >= 0; j = cell_next_[j]) {
-          if (std::size_t(j) > i) decider.offer(i, std::size_t(j));
-        }
-      }
+        row -= nc, cols = columns(wx_[i] - shear);  // images one box up sit at x + gamma L
+      // One run of cells, or two across the edge in x.
+      const std::int32_t* start = cell_start_.data() + std::size_t(row) * std::size_t(nc);
+      scan_candidates(c, frame, skin_, sorted, i, std::size_t(start[cols.first]),
+                      std::size_t(start[std::min(nc, cols.first + cols.count)]), decider);
+      if (cols.first + cols.count > nc)
+        scan_candidates(c, frame, skin_, sorted, i, std::size_t(start[0]),
+                        std::size_t(start[cols.first + cols.count - nc]), decider);
     }
   }
   decider.flush();

@@ -126,6 +126,8 @@ TEST(NeighborList, EqualsBruteForceAtManyStrains) {
       const PairSet got = as_set(nl.first(), nl.second());
       ASSERT_EQ(got, brute(c, 0.3))
           << "alpha=" << alpha << " step " << step << " gamma=" << c.box.gamma;
+      ASSERT_EQ(nl.size(), got.size())
+          << "a pair listed twice; alpha=" << alpha << " step " << step;
       ASSERT_TRUE(contains(got, touching(c))) << "alpha=" << alpha << " step " << step;
       EXPECT_FALSE(nl.needs_rebuild(c, std::vector<double>(c.size(), 0.0),
                                     std::vector<double>(c.size(), 0.0), strain));
@@ -155,7 +157,8 @@ TEST(NeighborList, HandlesUnwrappedPositions) {
 
 // The order the fast kernel relies on to hand out finished particles (ForcesDone): first
 // nondecreasing, first < second, from the cell lists and from the brute-force search of small
-// boxes alike.
+// boxes alike; and each pair once (the second increasing among the pairs of a first: a pair
+// listed twice would have its force added twice).
 TEST(NeighborList, PairsComeByFirstParticleWithTheSecondAbove) {
   test::Rng rng(205);
   for (const std::size_t N : {std::size_t(30), std::size_t(400), std::size_t(3000)}) {
@@ -171,6 +174,9 @@ TEST(NeighborList, PairsComeByFirstParticleWithTheSecondAbove) {
         ASSERT_LT(nl.first()[k], nl.second()[k]) << "N " << N << ", pair " << k;
         if (k > 0) {
           ASSERT_LE(nl.first()[k - 1], nl.first()[k]) << "N " << N << ", pair " << k;
+          if (nl.first()[k - 1] == nl.first()[k]) {
+            ASSERT_LT(nl.second()[k - 1], nl.second()[k]) << "N " << N << ", pair " << k;
+          }
         }
       }
     }

@@ -74,8 +74,8 @@ class NeighborList {
   Reference ref_;
   std::vector<std::int32_t> first_, second_;
   // Cell-list workspace, kept to avoid reallocation.
-  std::vector<std::int32_t> cell_head_, cell_next_;
-  std::vector<double> wx_, wy_;
+  std::vector<std::int32_t> cell_start_, cell_fill_, cell_of_;
+  std::vector<double> wx_, wy_, sx_, sy_, sa_, sr_, sj_;
   mutable std::vector<double> motion_;
 };
 
