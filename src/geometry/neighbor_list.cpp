@@ -151,8 +151,9 @@ struct CellSorted {
 };
 
 // Candidates the centre test takes at a time: the cell-sorted arrays have this many entries to
-// spare at the end, so that a range is scanned in whole vectors (a few cells' worth is about as
-// long as the scalar remainder a loop of unknown length would leave).
+// spare at the end, so that a range is scanned in whole vectors. A range is a few cells, some 20
+// candidates, and a loop of unknown length would leave a scalar remainder about as long as its
+// vector part.
 constexpr std::size_t kScanLanes = 8;
 
 // The candidates [a, b) of the cell-sorted arrays for partner j > i of particle i: the centre
