@@ -136,6 +136,28 @@ void NeighborList::restore(const Configuration& c, const Reference& ref) {
   build_pairs(at_build);
 }
 
+void NeighborList::bin_by_cell(const Configuration& c, const Grid& g, CellBins& out) {
+  const std::size_t n = c.size();
+  const double L = c.box.L;
+  const int nc = g.cells;
+  const double cw = L / nc;
+  out.wx.resize(n);
+  out.wy.resize(n);
+  out.cell.resize(n);
+  out.start.assign(std::size_t(nc) * std::size_t(nc) + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    double x = c.x[i], y = c.y[i];
+    if (!(std::isfinite(x) && std::isfinite(y))) x = y = 0;
+    c.box.wrap(x, y);  // the Heun predictor is not wrapped
+    const int col = std::min(nc - 1, std::max(0, int(std::floor(x / cw))));
+    const int row = std::min(nc - 1, std::max(0, int(std::floor((y + 0.5 * L) / cw))));
+    out.wx[i] = x, out.wy[i] = y;
+    out.cell[i] = row * nc + col;
+    ++out.start[std::size_t(out.cell[i]) + 1];
+  }
+  for (std::size_t k = 1; k < out.start.size(); ++k) out.start[k] += out.start[k - 1];
+}
+
 NeighborList::Grid NeighborList::grid(const Configuration& c, double skin) {
   Grid g;
   g.rc = 2.0 * c.max_reach() + skin;
@@ -202,30 +224,16 @@ void NeighborList::build_pairs(const Configuration& c) {
   }
   const int nc = g.cells;
   const double cw = L / nc;
-  // Bin wrapped copies (the Heun predictor is not wrapped).
-  wx_.assign(c.x.begin(), c.x.end());
-  wy_.assign(c.y.begin(), c.y.end());
-  for (std::size_t i = 0; i < n; ++i) c.box.wrap(wx_[i], wy_[i]);
-  auto col_of = [&](double x) { return std::min(nc - 1, std::max(0, int(std::floor(x / cw)))); };
-  auto row_of = [&](double y) {
-    return std::min(nc - 1, std::max(0, int(std::floor((y + 0.5 * L) / cw))));
-  };
-  // The particles sorted by cell (row-major; within a cell by index), with what the centre test
-  // reads alongside: the candidates in adjacent cells of a row are one contiguous range.
-  const std::size_t ncells = std::size_t(nc) * std::size_t(nc);
-  cell_start_.assign(ncells + 1, 0);
-  cell_of_.resize(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::size_t cell = std::size_t(row_of(wy_[k])) * std::size_t(nc) + col_of(wx_[k]);
-    cell_of_[k] = std::int32_t(cell);
-    ++cell_start_[cell + 1];
-  }
-  for (std::size_t q = 0; q < ncells; ++q) cell_start_[q + 1] += cell_start_[q];
-  cell_fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
+  // The particles sorted by cell (within a cell by index), with what the centre test reads
+  // alongside: the candidates in adjacent cells of a row are one contiguous range.
+  bin_by_cell(c, g, bins_);
+  const std::vector<double>& wx = bins_.wx;
+  const std::vector<std::int32_t>&cell = bins_.cell, &cell_start = bins_.start;
+  cell_fill_.assign(cell_start.begin(), cell_start.end() - 1);
   // The spare entries (read by the last vector of a range, never taken): finite values.
   for (std::vector<double>* v : {&sx_, &sy_, &sa_, &sr_, &sj_}) v->assign(n + kScanLanes, 0.0);
   for (std::size_t k = 0; k < n; ++k) {
-    const std::size_t at = std::size_t(cell_fill_[std::size_t(cell_of_[k])]++);
+    const std::size_t at = std::size_t(cell_fill_[std::size_t(cell[k])]++);
     sx_[at] = c.x[k], sy_[at] = c.y[k], sa_[at] = c.A[k], sr_[at] = c.R[k], sj_[at] = double(k);
   }
   const CellSorted sorted{sx_.data(), sy_.data(), sa_.data(), sr_.data(), sj_.data()};
@@ -250,17 +258,17 @@ void NeighborList::build_pairs(const Configuration& c) {
     return Columns{col0, std::max(0, std::min(nc, c_hi - c_lo + 1))};
   };
   for (std::size_t i = 0; i < n; ++i) {
-    const int row_i = cell_of_[i] / nc;
-    const Columns inside = columns(wx_[i]);
+    const int row_i = cell[i] / nc;
+    const Columns inside = columns(wx[i]);
     for (int dr = -1; dr <= 1; ++dr) {
       int row = row_i + dr;
       Columns cols = inside;
       if (row < 0)
-        row += nc, cols = columns(wx_[i] + shear);  // images one box down sit at x - gamma L
+        row += nc, cols = columns(wx[i] + shear);  // images one box down sit at x - gamma L
       else if (row >= nc)
-        row -= nc, cols = columns(wx_[i] - shear);  // images one box up sit at x + gamma L
+        row -= nc, cols = columns(wx[i] - shear);  // images one box up sit at x + gamma L
       // One run of cells, or two across the edge in x.
-      const std::int32_t* start = cell_start_.data() + std::size_t(row) * std::size_t(nc);
+      const std::int32_t* start = cell_start.data() + std::size_t(row) * std::size_t(nc);
       scan_candidates(c, frame, skin_, sorted, i, std::size_t(start[cols.first]),
                       std::size_t(start[std::min(nc, cols.first + cols.count)]), decider);
       if (cols.first + cols.count > nc)

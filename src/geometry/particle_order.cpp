@@ -9,26 +9,15 @@ namespace sphero {
 
 std::vector<std::int32_t> cell_order(const Configuration& c, double skin) {
   const std::size_t n = c.size();
-  const double L = c.box.L;
   const NeighborList::Grid g = NeighborList::grid(c, skin);
   if (g.cells < 3) return {};
-  const int nc = g.cells;
-  const double cw = L / nc;
   // Counting sort by cell: stable, so the result depends only on c.
-  std::vector<std::int32_t> cell(n), start(std::size_t(nc) * nc + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    double x = c.x[i], y = c.y[i];
-    if (!(std::isfinite(x) && std::isfinite(y))) x = y = 0;  // reported by the integrator
-    c.box.wrap(x, y);
-    const int col = std::min(nc - 1, std::max(0, int(std::floor(x / cw))));
-    const int row = std::min(nc - 1, std::max(0, int(std::floor((y + 0.5 * L) / cw))));
-    cell[i] = row * nc + col;
-    ++start[std::size_t(cell[i]) + 1];
-  }
-  for (std::size_t k = 1; k < start.size(); ++k) start[k] += start[k - 1];
+  NeighborList::CellBins bins;
+  NeighborList::bin_by_cell(c, g, bins);
+  std::vector<std::int32_t>& start = bins.start;
   std::vector<std::int32_t> perm(n);
   for (std::size_t i = 0; i < n; ++i)
-    perm[std::size_t(start[std::size_t(cell[i])]++)] = std::int32_t(i);
+    perm[std::size_t(start[std::size_t(bins.cell[i])]++)] = std::int32_t(i);
   return perm;
 }
 

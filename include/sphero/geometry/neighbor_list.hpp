@@ -54,6 +54,16 @@ class NeighborList {
   };
   static Grid grid(const Configuration& c, double skin);
 
+  // The particles of c on grid g (at least 3 cells a side) binned by cell: each position wrapped
+  // into the box (a non-finite one taken as the origin: the integrator reports it before a
+  // build), its cell (row-major: rows of cells along x) and, for a stable counting sort by cell,
+  // where each cell's particles start: [start[k], start[k + 1]) for cell k.
+  struct CellBins {
+    std::vector<double> wx, wy;
+    std::vector<std::int32_t> cell, start;
+  };
+  static void bin_by_cell(const Configuration& c, const Grid& g, CellBins& out);
+
   // Whether the bound above reaches the skin, given the two largest per-particle motions m1 >= m2
   // (the integrator computes them inside its own loops) at total strain `strain`.
   bool bound_reached(double m1, double m2, double strain) const {
@@ -74,8 +84,9 @@ class NeighborList {
   Reference ref_;
   std::vector<std::int32_t> first_, second_;
   // Cell-list workspace, kept to avoid reallocation.
-  std::vector<std::int32_t> cell_start_, cell_fill_, cell_of_;
-  std::vector<double> wx_, wy_, sx_, sy_, sa_, sr_, sj_;
+  CellBins bins_;
+  std::vector<std::int32_t> cell_fill_;
+  std::vector<double> sx_, sy_, sa_, sr_, sj_;
   mutable std::vector<double> motion_;
 };
 
