@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <set>
 #include <utility>
 #include <vector>
@@ -135,6 +136,42 @@ TEST(NeighborList, EqualsBruteForceAtManyStrains) {
     EXPECT_GE(wraps, 2);
     EXPECT_EQ(nl.builds(), 24);
   }
+}
+
+TEST(NeighborList, CellBinsHoldEachParticleInTheCellOfItsWrappedPosition) {
+  // The binning the list build and cell_order share: each wrapped position lies in the box and
+  // in the bounds of its cell, non-finite ones are taken as the origin, and the starts count each
+  // cell's particles.
+  test::Rng rng(207);
+  Configuration c = test::random_configuration(500, 1.0, 0.85, rng);
+  c.box.gamma = 0.31;
+  for (std::size_t i = 0; i < c.size(); ++i) {  // unwrapped, as the predictor is
+    const double m = rng.chance(0.3) ? (rng.chance(0.5) ? 1.0 : -1.0) : 0.0;
+    c.y[i] += m * c.box.L, c.x[i] += m * c.box.gamma * c.box.L + (rng.chance(0.2) ? c.box.L : 0);
+  }
+  c.x[7] = std::numeric_limits<double>::quiet_NaN();
+  c.y[9] = std::numeric_limits<double>::infinity();
+  const NeighborList::Grid g = NeighborList::grid(c, 0.3);
+  ASSERT_GE(g.cells, 3);
+  NeighborList::CellBins b;
+  NeighborList::bin_by_cell(c, g, b);
+  const double L = c.box.L, cw = L / g.cells;
+  std::vector<std::int32_t> count(std::size_t(g.cells) * g.cells, 0);
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    double x = c.x[i], y = c.y[i];
+    if (i == 7 || i == 9) x = y = 0;
+    c.box.wrap(x, y);
+    EXPECT_EQ(b.wx[i], x) << i;
+    EXPECT_EQ(b.wy[i], y) << i;
+    ASSERT_TRUE(x >= 0 && x < L && y >= -0.5 * L && y < 0.5 * L) << i;
+    const int row = b.cell[i] / g.cells, col = b.cell[i] % g.cells;
+    EXPECT_TRUE(x >= col * cw - 1e-12 && x <= (col + 1) * cw + 1e-12) << i;
+    EXPECT_TRUE(y + 0.5 * L >= row * cw - 1e-12 && y + 0.5 * L <= (row + 1) * cw + 1e-12) << i;
+    ++count[std::size_t(b.cell[i])];
+  }
+  ASSERT_EQ(b.start.size(), count.size() + 1);
+  EXPECT_EQ(b.start.front(), 0);
+  for (std::size_t k = 0; k < count.size(); ++k) EXPECT_EQ(b.start[k + 1] - b.start[k], count[k]);
 }
 
 TEST(NeighborList, HandlesUnwrappedPositions) {
